@@ -1,0 +1,48 @@
+# Entry points for a fresh Debian 12 machine: `make demo` and `make test`
+# install what is missing (scripts/install-deps.sh), build, and run.
+# CI=true (set by .ci/run) turns compiler warnings into errors.
+
+BUILD_DIR ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+
+ifeq ($(CI),true)
+  WERROR := ON
+else
+  WERROR := OFF
+endif
+
+SOURCES = $(shell find . \( -path './build*' -o -path './.git' \) -prune -o \
+            \( -name '*.h' -o -name '*.cc' \) -type f -print)
+
+.PHONY: all deps build test demo bench format format-check clean
+
+all: build
+
+# The check is local and fast; apt-get runs only when a package is missing.
+deps:
+	@bash scripts/install-deps.sh --check 2>/dev/null || bash scripts/install-deps.sh
+
+build: deps
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DSQGRASP_WERROR=$(WERROR)
+	cmake --build $(BUILD_DIR) -j$(JOBS)
+
+test: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure
+
+# The result goes into the build directory, so the work tree stays clean.
+demo: build
+	$(BUILD_DIR)/bin/sqgrasp demo -o $(BUILD_DIR)/demo.json
+
+bench: build
+	@mkdir -p $(BUILD_DIR)/bench
+	$(BUILD_DIR)/bin/sqgrasp-bench-fit -o $(BUILD_DIR)/bench/fit.json
+
+format:
+	clang-format -i $(SOURCES)
+
+format-check:
+	clang-format --dry-run --Werror $(SOURCES)
+
+clean:
+	rm -rf $(BUILD_DIR)

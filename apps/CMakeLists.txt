@@ -1,0 +1,14 @@
+add_executable(sqgrasp sqgrasp_main.cc cli_io.cc)
+target_link_libraries(sqgrasp PRIVATE sqgrasp::fitting sqgrasp::perception sqgrasp::synthetic
+    nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_options(sqgrasp PRIVATE ${SQGRASP_WARNINGS})
+target_compile_definitions(sqgrasp PRIVATE SQGRASP_VERSION="${PROJECT_VERSION}")
+set_target_properties(sqgrasp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS sqgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Runs the built binary in a scratch directory, as a user would.
+sqgrasp_test(apps_test SOURCES cli_test.cc DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
+if(BUILD_TESTING)
+  target_compile_definitions(apps_test PRIVATE SQGRASP_CLI="$<TARGET_FILE:sqgrasp>")
+  add_dependencies(apps_test sqgrasp)
+endif()

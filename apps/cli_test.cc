@@ -1,0 +1,407 @@
+// Runs the built `sqgrasp` binary (SQGRASP_CLI) in a scratch directory and
+// checks the command-line contract of DESIGN.md §2: exit codes, one-line
+// errors, no output file after a failure, JSON-only stdout, the sqgrasp/1
+// document.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace sqgrasp {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using Json = nlohmann::json;
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string Quote(const std::string& arg) {
+  std::string quoted = "'";
+  for (const char c : arg) {
+    if (c == '\'') {
+      quoted += "'\\''";
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "'";
+}
+
+// One object resting on a tilted table, seen by a camera at the origin: the
+// front-facing half of an ellipsoid (exact visibility for a convex shape above
+// the table), in camera coordinates.
+struct ObjectView {
+  std::vector<Eigen::Vector3d> points;
+  Eigen::Vector3d table_normal;
+  double table_offset = 0.0;
+  Eigen::Vector3d center;
+};
+
+ObjectView EllipsoidOnTable() {
+  ObjectView view;
+  view.table_normal = Eigen::Vector3d(0.0, -0.7, -0.71).normalized();
+  const Eigen::Vector3d contact(0.02, 0.1, 0.7);
+  view.table_offset = -view.table_normal.dot(contact);
+  const Eigen::Vector3d semi_axes(0.03, 0.04, 0.05);
+  view.center = contact + semi_axes.z() * view.table_normal;
+
+  Eigen::Matrix3d R_CO;
+  R_CO.col(2) = view.table_normal;
+  R_CO.col(0) = view.table_normal.cross(Eigen::Vector3d::UnitX()).normalized();
+  R_CO.col(1) = R_CO.col(2).cross(R_CO.col(0));
+
+  constexpr int kLatitudes = 40;
+  constexpr int kLongitudes = 80;
+  for (int i = 0; i < kLatitudes; ++i) {
+    const double eta = -kPi / 2 + kPi * (i + 0.5) / kLatitudes;
+    for (int j = 0; j < kLongitudes; ++j) {
+      const double omega = -kPi + 2 * kPi * (j + 0.5) / kLongitudes;
+      const Eigen::Vector3d unit(std::cos(eta) * std::cos(omega), std::cos(eta) * std::sin(omega),
+                                 std::sin(eta));
+      const Eigen::Vector3d p_C = view.center + R_CO * unit.cwiseProduct(semi_axes);
+      const Eigen::Vector3d n_C = R_CO * unit.cwiseQuotient(semi_axes);
+      if (n_C.dot(-p_C) > 0.0) view.points.push_back(p_C);
+    }
+  }
+  return view;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("sqgrasp_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `sqgrasp ARGS...` with dir_ as the working directory.
+  CliRun Run(const std::vector<std::string>& args) const {
+    std::string command = "cd " + Quote(dir_.string()) + " && " + Quote(SQGRASP_CLI);
+    for (const std::string& arg : args) command += " " + Quote(arg);
+    const fs::path out = dir_.parent_path() / (dir_.filename().string() + ".stdout");
+    const fs::path err = dir_.parent_path() / (dir_.filename().string() + ".stderr");
+    command += " >" + Quote(out.string()) + " 2>" + Quote(err.string()) + " </dev/null";
+    const int status = std::system(command.c_str());
+    CliRun run;
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.out = ReadFile(out);
+    run.err = ReadFile(err);
+    fs::remove(out);
+    fs::remove(err);
+    return run;
+  }
+
+  // An ascii PCD of the points; non-finite coordinates are written as nan.
+  std::string WritePcd(const std::string& name, const std::vector<Eigen::Vector3d>& points) const {
+    std::ofstream out(dir_ / name);
+    out << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+        << "WIDTH " << points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+        << "POINTS " << points.size() << "\nDATA ascii\n"
+        << std::setprecision(9);
+    for (const Eigen::Vector3d& p : points) {
+      for (int k = 0; k < 3; ++k) {
+        out << (k ? " " : "");
+        if (std::isfinite(p[k])) {
+          out << p[k];
+        } else {
+          out << "nan";
+        }
+      }
+      out << "\n";
+    }
+    return name;
+  }
+
+  std::set<std::string> Entries() const {
+    std::set<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir_)) {
+      names.insert(entry.path().filename().string());
+    }
+    return names;
+  }
+
+  // Expects exit code 2, one line on stderr naming `problem`, nothing on
+  // stdout and no new file (neither the output nor a temporary).
+  void ExpectUsageError(const std::vector<std::string>& args, const std::string& problem) const {
+    const std::set<std::string> before = Entries();
+    const CliRun run = Run(args);
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_THAT(run.err, HasSubstr(problem));
+    EXPECT_THAT(run.err, ::testing::StartsWith("sqgrasp"));
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    EXPECT_EQ(run.out, "");
+    EXPECT_EQ(Entries(), before);
+  }
+
+  std::vector<std::string> TableArgs(const ObjectView& view) const {
+    std::vector<std::string> args = {"--table"};
+    for (const double v :
+         {view.table_normal.x(), view.table_normal.y(), view.table_normal.z(), view.table_offset}) {
+      std::ostringstream number;
+      number << std::setprecision(12) << v;
+      args.push_back(number.str());
+    }
+    return args;
+  }
+
+  fs::path dir_;
+};
+
+// Checks the sqgrasp/1 document of a one-object run.
+void ExpectSqgraspDocument(const Json& doc, int num_points, bool has_table) {
+  EXPECT_EQ(doc.at("schema"), "sqgrasp/1");
+  EXPECT_EQ(doc.at("frame"), "camera");
+  EXPECT_EQ(doc.contains("table"), has_table);
+  if (has_table) {
+    const Json& table = doc.at("table");
+    ASSERT_EQ(table.at("normal").size(), 3u);
+    EXPECT_NEAR(std::hypot(table["normal"][0].get<double>(), table["normal"][1].get<double>(),
+                           table["normal"][2].get<double>()),
+                1.0, 1e-9);
+    EXPECT_TRUE(table.at("offset_m").is_number());
+    EXPECT_TRUE(table.at("hull_m").is_array());
+  }
+  ASSERT_EQ(doc.at("objects").size(), 1u);
+  const Json& object = doc["objects"][0];
+  EXPECT_EQ(object.at("id"), 1);
+  EXPECT_EQ(object.at("num_points"), num_points);
+  const Json& sq = object.at("superquadric");
+  ASSERT_EQ(sq.at("semi_axes_m").size(), 3u);
+  for (const Json& a : sq["semi_axes_m"]) {
+    EXPECT_GT(a.get<double>(), 0.0);
+    EXPECT_LT(a.get<double>(), 1.0);
+  }
+  ASSERT_EQ(sq.at("exponents").size(), 2u);
+  for (const Json& e : sq["exponents"]) {
+    EXPECT_GE(e.get<double>(), 0.1);
+    EXPECT_LE(e.get<double>(), 2.0);
+  }
+  ASSERT_EQ(sq.at("position_m").size(), 3u);
+  ASSERT_EQ(sq.at("orientation_wxyz").size(), 4u);
+  double q_norm2 = 0.0;
+  for (const Json& q : sq["orientation_wxyz"]) q_norm2 += q.get<double>() * q.get<double>();
+  EXPECT_NEAR(q_norm2, 1.0, 1e-9);
+  EXPECT_GE(sq["orientation_wxyz"][0].get<double>(), 0.0);
+  const Json& fit = object.at("fit");
+  EXPECT_GE(fit.at("rms_radial_m").get<double>(), 0.0);
+  EXPECT_GE(fit.at("iterations").get<int>(), 0);
+  EXPECT_GE(fit.at("time_ms").get<double>(), 0.0);
+  EXPECT_TRUE(fit.at("termination").is_string());
+  EXPECT_TRUE(fit.at("message").is_string());
+  EXPECT_TRUE(fit.at("final_cost").is_number());
+  EXPECT_TRUE(doc.at("grasps").is_array());
+  EXPECT_TRUE(doc["grasps"].empty());
+  for (const char* stage : {"perception", "fitting", "grasps", "total"}) {
+    EXPECT_GE(doc.at("timing_ms").at(stage).get<double>(), 0.0) << stage;
+  }
+}
+
+TEST_F(CliTest, MissingFileExitsTwoWithoutOutput) {
+  ExpectUsageError({"fit", "no_such.pcd", "--object-only", "-o", "out.json"}, "no_such.pcd");
+}
+
+TEST_F(CliTest, GarbageFileExitsTwo) {
+  std::ofstream(dir_ / "garbage.pcd") << "this is not a point cloud\n\x01\x02\n";
+  // PCL prints its own diagnostics first; the last line is ours.
+  const CliRun run = Run({"fit", "garbage.pcd", "--object-only", "-o", "out.json"});
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("sqgrasp fit: ReadPointCloud(): 'garbage.pcd'"));
+  EXPECT_EQ(run.out, "");
+  EXPECT_FALSE(fs::exists(dir_ / "out.json"));
+  EXPECT_EQ(Entries(), std::set<std::string>{"garbage.pcd"});
+}
+
+TEST_F(CliTest, ThreePointCloudExitsTwo) {
+  const std::string input =
+      WritePcd("three.pcd", {{0.0, 0.0, 0.5}, {0.01, 0.0, 0.5}, {0.0, 0.01, 0.51}});
+  ExpectUsageError({"fit", input, "--object-only", "-o", "out.json"}, "3");
+}
+
+TEST_F(CliTest, CollinearCloudExitsTwo) {
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 50; ++i) line.emplace_back(0.001 * i, 0.002 * i, 0.5 + 0.001 * i);
+  ExpectUsageError({"fit", WritePcd("line.pcd", line), "--object-only", "-o", "out.json"},
+                   "collinear");
+}
+
+TEST_F(CliTest, NanOnlyCloudExitsTwo) {
+  const double nan = std::nan("");
+  const std::vector<Eigen::Vector3d> points(20, Eigen::Vector3d(nan, nan, nan));
+  ExpectUsageError({"fit", WritePcd("nan.pcd", points), "--object-only", "-o", "out.json"},
+                   "nan.pcd");
+}
+
+TEST_F(CliTest, ZeroTableNormalExitsTwo) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError(
+      {"fit", input, "--object-only", "--table", "0", "0", "0", "-0.5", "-o", "out.json"},
+      "--table");
+}
+
+TEST_F(CliTest, UnknownMirrorValueExitsTwo) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError({"fit", input, "--object-only", "--mirror", "sideways", "-o", "out.json"},
+                   "--mirror must be none, bbox or estimated, got 'sideways'");
+}
+
+TEST_F(CliTest, UnknownModeAndResidualExitTwo) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError({"fit", input, "--object-only", "--mode", "fast"}, "--mode");
+  ExpectUsageError({"fit", input, "--object-only", "--residual", "l1"}, "--residual");
+}
+
+TEST_F(CliTest, WrongNumberOfTableValuesExitsTwo) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError({"fit", input, "--object-only", "-o", "out.json", "--table", "0", "0", "1"},
+                   "--table");
+}
+
+TEST_F(CliTest, WithoutObjectOnlyExitsTwoAndSaysSo) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError({"fit", input, "-o", "out.json"}, "pass --object-only");
+}
+
+TEST_F(CliTest, MissingOutputDirectoryExitsTwo) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError({"fit", input, "--object-only", "-o", "no_dir/out.json"}, "no_dir");
+}
+
+TEST_F(CliTest, UnknownOptionExitsTwo) {
+  ExpectUsageError({"fit", "x.pcd", "--object-only", "--bogus"}, "--bogus");
+}
+
+TEST_F(CliTest, NegativeTableNumbersParseAsValues) {
+  // The file is missing on purpose: each run gets past option parsing (which
+  // would reject "-0.7" as an unknown option, or take the file name as a fifth
+  // number) and stops at reading the file.
+  const std::vector<std::vector<std::string>> command_lines = {
+      {"fit", "absent.pcd", "--object-only", "--table", "0", "-0.7", "0.71", "-0.52", "--viewpoint",
+       "-0.1", "-0.2", "-0.3"},
+      {"fit", "--table", "0", "-0.7", "0.71", "-0.52", "absent.pcd", "--object-only"},
+      {"fit", "--viewpoint", "-1e-3", "-.5", "-0", "absent.pcd", "--object-only"},
+      {"fit", "absent.pcd", "--object-only", "--table=0,-0.7,0.71,-0.52"},
+  };
+  for (const std::vector<std::string>& args : command_lines) {
+    SCOPED_TRACE(::testing::PrintToString(args));
+    const CliRun run = Run(args);
+    EXPECT_EQ(run.exit_code, 2);
+    EXPECT_THAT(run.err, HasSubstr("'absent.pcd' does not exist"));
+  }
+}
+
+TEST_F(CliTest, ExistingOutputIsKeptWhenRunFails) {
+  std::ofstream(dir_ / "out.json") << "previous result\n";
+  const CliRun run = Run({"fit", "absent.pcd", "--object-only", "-o", "out.json"});
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(ReadFile(dir_ / "out.json"), "previous result\n");
+}
+
+TEST_F(CliTest, ValidObjectWritesSqgraspJson) {
+  const ObjectView view = EllipsoidOnTable();
+  const std::string input = WritePcd("object.pcd", view.points);
+  std::vector<std::string> args = {"fit", input, "--object-only", "-o", "out.json"};
+  const std::vector<std::string> table = TableArgs(view);
+  args.insert(args.end(), table.begin(), table.end());
+  ASSERT_LT(view.table_normal.y(), 0.0);  // The table values include negative numbers.
+
+  const CliRun run = Run(args);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "");
+  EXPECT_EQ(Entries(), (std::set<std::string>{"object.pcd", "out.json"}));
+  const Json doc = Json::parse(ReadFile(dir_ / "out.json"));
+  ExpectSqgraspDocument(doc, static_cast<int>(view.points.size()), /*has_table=*/true);
+  EXPECT_NEAR(doc["table"]["offset_m"].get<double>(), view.table_offset, 1e-9);
+  EXPECT_NEAR(doc["table"]["normal"][1].get<double>(), view.table_normal.y(), 1e-9);
+  // A 6-10 cm object: any sensible fit puts the centre within 3 cm.
+  const Json& position = doc["objects"][0]["superquadric"]["position_m"];
+  const Eigen::Vector3d center(position[0], position[1], position[2]);
+  EXPECT_LT((center - view.center).norm(), 0.03);
+}
+
+TEST_F(CliTest, StdoutHoldsOnlyJsonWithoutOutputOption) {
+  const ObjectView view = EllipsoidOnTable();
+  const std::string input = WritePcd("object.pcd", view.points);
+  const CliRun run = Run({"fit", input, "--object-only", "--mirror", "bbox", "--mode", "shape",
+                          "--residual", "solina", "--viewpoint", "0", "0", "0"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  Json doc;
+  ASSERT_NO_THROW(doc = Json::parse(run.out)) << run.out;
+  ExpectSqgraspDocument(doc, static_cast<int>(view.points.size()), /*has_table=*/false);
+  EXPECT_EQ(Entries(), std::set<std::string>{"object.pcd"});
+}
+
+TEST_F(CliTest, FitHelpMentionsEveryOption) {
+  const CliRun run = Run({"fit", "--help"});
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* word :
+       {"INPUT", "--object-only", "--table", "NX NY NZ D", "--mirror", "none|bbox|estimated",
+        "--mode", "shape|full", "--residual", "radial|solina", "--viewpoint", "-o", "--output",
+        "--help", "Exit codes"}) {
+    EXPECT_THAT(run.out, HasSubstr(word));
+  }
+}
+
+TEST_F(CliTest, TopLevelHelpListsCommandsAndVersion) {
+  const CliRun help = Run({"--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* word : {"fit", "demo", "--version", "--help"}) {
+    EXPECT_THAT(help.out, HasSubstr(word));
+  }
+  const CliRun demo_help = Run({"demo", "--help"});
+  EXPECT_EQ(demo_help.exit_code, 0);
+  EXPECT_THAT(demo_help.out, HasSubstr("--output"));
+
+  const CliRun version = Run({"--version"});
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_THAT(version.out, ::testing::StartsWith("sqgrasp "));
+}
+
+TEST_F(CliTest, NoCommandExitsTwo) { ExpectUsageError({}, "sqgrasp: "); }
+
+TEST_F(CliTest, DemoWritesJsonToCurrentDirectory) {
+  const CliRun run = Run({"demo"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "");
+  EXPECT_THAT(run.err, HasSubstr("IoU"));
+  EXPECT_THAT(run.err, HasSubstr("demo.json"));
+  ASSERT_TRUE(fs::exists(dir_ / "demo.json"));
+  const Json doc = Json::parse(ReadFile(dir_ / "demo.json"));
+  EXPECT_EQ(doc.at("schema"), "sqgrasp/1");
+  EXPECT_TRUE(doc.contains("table"));
+  ASSERT_EQ(doc.at("objects").size(), 1u);
+}
+
+}  // namespace
+}  // namespace sqgrasp

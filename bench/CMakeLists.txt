@@ -1,0 +1,26 @@
+# The accuracy benchmark writes JSON itself (like the CLI); the speed benchmark
+# uses Google Benchmark when it is installed.
+add_executable(sqgrasp-bench-fit fit_benchmark.cc)
+target_link_libraries(sqgrasp-bench-fit PRIVATE sqgrasp::fitting sqgrasp::synthetic
+    nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_options(sqgrasp-bench-fit PRIVATE ${SQGRASP_WARNINGS})
+set_target_properties(sqgrasp-bench-fit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+find_package(benchmark QUIET)
+if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
+  add_executable(sqgrasp-bench-speed fit_speed_benchmark.cc)
+  target_link_libraries(sqgrasp-bench-speed PRIVATE sqgrasp::fitting sqgrasp::synthetic
+      benchmark::benchmark)
+  target_compile_options(sqgrasp-bench-speed PRIVATE ${SQGRASP_WARNINGS})
+  set_target_properties(sqgrasp-bench-speed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  # The own-LM-against-Ceres comparison is built only when Ceres is installed.
+  find_package(Ceres QUIET)
+  if(Ceres_FOUND)
+    target_link_libraries(sqgrasp-bench-speed PRIVATE Ceres::ceres)
+    target_compile_definitions(sqgrasp-bench-speed PRIVATE SQGRASP_HAVE_CERES)
+  else()
+    message(STATUS "sqgrasp: Ceres not found; sqgrasp-bench-speed runs without BM_SolveCeres")
+  endif()
+else()
+  message(STATUS "sqgrasp: Google Benchmark not found; sqgrasp-bench-speed is not built")
+endif()

@@ -1,0 +1,22 @@
+#include "sqgrasp/geometry/plane.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace sqgrasp {
+
+Plane::Plane(const Eigen::Vector3d& normal, double offset) {
+  const double norm = normal.norm();
+  if (!normal.allFinite() || !std::isfinite(offset) || !(norm > 1e-9)) {
+    std::ostringstream msg;
+    msg << "Plane(): normal (" << normal.x() << ", " << normal.y() << ", " << normal.z()
+        << ") with offset " << offset
+        << " is not a plane; the normal must be finite and non-zero, the offset finite.";
+    throw std::invalid_argument(msg.str());
+  }
+  normal_ = normal / norm;
+  offset_ = offset / norm;
+}
+
+}  // namespace sqgrasp
