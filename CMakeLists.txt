@@ -42,13 +42,23 @@ if(SQGRASP_SANITIZE)
 endif()
 
 # Sources include each other as "sqgrasp/<module>/<file>.h", exactly as an
-# installed user does. In the build tree that prefix is a link to the source
-# root, so the modules stay top-level folders.
+# installed user does. In the build tree build/include/sqgrasp/<module> is a
+# link to the module's folder (one link per module, never to the source root,
+# which would make a loop through the build directory).
 set(SQGRASP_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
-file(MAKE_DIRECTORY ${SQGRASP_INCLUDE_ROOT})
-if(NOT EXISTS ${SQGRASP_INCLUDE_ROOT}/sqgrasp)
-  file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${SQGRASP_INCLUDE_ROOT}/sqgrasp SYMBOLIC)
+if(IS_SYMLINK ${SQGRASP_INCLUDE_ROOT}/sqgrasp)  # left by an older layout
+  file(REMOVE ${SQGRASP_INCLUDE_ROOT}/sqgrasp)
 endif()
+file(MAKE_DIRECTORY ${SQGRASP_INCLUDE_ROOT}/sqgrasp)
+function(sqgrasp_include_link folder)
+  if(NOT EXISTS ${SQGRASP_INCLUDE_ROOT}/sqgrasp/${folder})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${SQGRASP_INCLUDE_ROOT}/sqgrasp/${folder}
+         SYMBOLIC)
+  endif()
+endfunction()
+foreach(folder geometry fitting perception synthetic apps)
+  sqgrasp_include_link(${folder})
+endforeach()
 
 # Absolute location of the shared test data, derived from the project root
 # (../shared/data); tests skip with a message where it is absent.
@@ -81,7 +91,7 @@ function(sqgrasp_module name)
       RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/
       DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sqgrasp/${name}
-      FILES_MATCHING PATTERN "*.h" PATTERN "*_test*" EXCLUDE PATTERN "test" EXCLUDE)
+      FILES_MATCHING PATTERN "*.h" PATTERN "*_test*" EXCLUDE PATTERN "internal" EXCLUDE)
 endfunction()
 
 # sqgrasp_test(NAME SOURCES ... DEPS ...): a GoogleTest executable registered with ctest.

@@ -38,7 +38,7 @@ constexpr int kExitSuccess = 0;
 constexpr int kExitInternalError = 1;
 constexpr int kExitUsage = 2;
 
-// The demo's fixed synthetic object: seed of the shape, camera and noise, and
+// The demo: seed of the camera placement and the noise, and
 // the depth noise of DESIGN.md §7's reference figures.
 constexpr unsigned kDemoSeed = 7;
 constexpr double kDemoDepthNoiseM = 0.002;
@@ -165,7 +165,12 @@ int RunDemo(const DemoArgs& args) {
   if (!args.output.empty()) CheckOutputPath(args.output);
 
   std::mt19937_64 rng(kDemoSeed);
-  const Superquadric truth_W = RandomRestingSuperquadric(rng);
+  // The bundled object: a can-like superquadric (radius 35 mm, height 120 mm)
+  // standing on the table z = 0 of the world frame.
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WO.translation() = Eigen::Vector3d(0.0, 0.0, 0.06);
+  const Superquadric truth_W(Eigen::Vector3d(0.035, 0.035, 0.06), 0.25, 1.0, X_WO);
   const Eigen::Isometry3d X_WC = RandomCameraPose(rng, truth_W.center_W());
   ViewOptions view_options;
   view_options.depth_noise_m = kDemoDepthNoiseM;
@@ -188,7 +193,8 @@ int RunDemo(const DemoArgs& args) {
   const double distance_m = (X_WC.translation() - truth_W.center_W()).norm();
 
   std::fprintf(stderr,
-               "sqgrasp demo: one synthetic object (seed %u) seen from %.2f m, %zu points, "
+               "sqgrasp demo: a synthetic can on a table (camera seed %u) seen from %.2f m, %zu "
+               "points, "
                "depth noise %.1f mm; default fit options with the table plane\n",
                kDemoSeed, distance_m, view.points_C.size(), kDemoDepthNoiseM * 1000.0);
   std::fprintf(stderr, "  %-8s %9s %9s %9s %7s %7s\n", "", "a1 [mm]", "a2 [mm]", "a3 [mm]", "e1",

@@ -56,8 +56,8 @@
 #endif
 
 #include "sqgrasp/fitting/fit.h"
-#include "sqgrasp/fitting/residual.h"
-#include "sqgrasp/fitting/solver.h"
+#include "sqgrasp/fitting/internal/residual.h"
+#include "sqgrasp/fitting/internal/solver.h"
 #include "sqgrasp/synthetic/view.h"
 
 namespace sqgrasp {

@@ -12,8 +12,8 @@
 #include <stdexcept>
 
 #include "sqgrasp/fitting/initial_pose.h"
-#include "sqgrasp/fitting/residual.h"
-#include "sqgrasp/fitting/solver.h"
+#include "sqgrasp/fitting/internal/residual.h"
+#include "sqgrasp/fitting/internal/solver.h"
 
 namespace sqgrasp {
 namespace {

@@ -1,4 +1,4 @@
-#include "sqgrasp/fitting/residual.h"
+#include "sqgrasp/fitting/internal/residual.h"
 
 #include <gtest/gtest.h>
 

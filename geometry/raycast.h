@@ -1,8 +1,7 @@
 #pragma once
 
-#include <optional>
-
 #include <Eigen/Core>
+#include <optional>
 
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"

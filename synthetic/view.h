@@ -1,10 +1,9 @@
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <random>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"
