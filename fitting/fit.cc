@@ -460,17 +460,15 @@ struct WeightedCloud {
 };
 
 WeightedCloud MakeCloud(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d* center,
-                        const FreeSpaceImage& image, const Plane* table) {
+                        const FreeSpaceImage& image, const Plane* table, bool check_free_space) {
   WeightedCloud cloud;
   cloud.points = points;
   cloud.weights.assign(points.size(), 1.0);
   if (!center) return cloud;
   for (const auto& p : points) {
     const Eigen::Vector3d q = 2.0 * *center - p;
-    if (table) {
-      if (table->SignedDistance(q) < -0.005) continue;
-      if (image.SawFreeSpaceAt(q, kFreeSpaceDepthTolerance)) continue;
-    }
+    if (table && table->SignedDistance(q) < -0.005) continue;
+    if (check_free_space && image.SawFreeSpaceAt(q, kFreeSpaceDepthTolerance)) continue;
     cloud.points.push_back(q);
     cloud.weights.push_back(1.0);
   }
@@ -632,7 +630,7 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
   };
   std::mt19937 rng(options.seed);
   const size_t sub_size = options.subsample_size > 0 ? options.subsample_size : points.size();
-  const WeightedCloud visible = MakeCloud(points, nullptr, free_space, nullptr);
+  const WeightedCloud visible = MakeCloud(points, nullptr, free_space, nullptr, false);
   const WeightedCloud visible_sub = Subsample(visible, sub_size, rng);
   int total_iterations = 0;
   // Score of a candidate: robust cost per visible point (in units of the loss
@@ -664,7 +662,7 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
       hi = hi.cwiseMax(p);
     }
     start_center = 0.5 * (lo + hi);
-    stage1 = MakeCloud(points, &start_center, free_space, nullptr);
+    stage1 = MakeCloud(points, &start_center, free_space, nullptr, false);
   } else if (options.mirror == MirrorMode::kEstimated && options.mode == FitMode::kShape) {
     // The pose stays fixed in shape mode: mirror through the table-aware box
     // centre (or, without a table, the box centre moved back along the view).
@@ -674,7 +672,7 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
       const Eigen::Vector3d view_B = box.X_WB.linear().transpose() * view;
       start_center += view * box.half_extents.cwiseProduct(view_B.cwiseAbs()).sum();
     }
-    stage1 = MakeCloud(points, &start_center, free_space, nullptr);
+    stage1 = MakeCloud(points, &start_center, free_space, nullptr, false);
   }
   const WeightedCloud stage1_sub = Subsample(stage1, sub_size, rng);
   const auto permutations = AxisPermutations(box);
@@ -743,7 +741,7 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
     std::vector<Eigen::Vector3d> centers = {visible_best.t};
     if (table) centers.push_back(box.X_WB.translation());
     for (const Eigen::Vector3d& c : centers) {
-      WeightedCloud mirrored = MakeCloud(points, &c, free_space, table);
+      WeightedCloud mirrored = MakeCloud(points, &c, free_space, table, true);
       Model m = visible_best;
       m.t = c;
       const WeightedCloud sub = Subsample(mirrored, sub_size, rng);
