@@ -166,8 +166,9 @@ struct SolveSummary {
 
 // Levenberg–Marquardt with Marquardt scaling and bound constraints on the
 // shape parameters by projection with an active set. Hand-written rather than
-// Ceres: at 300–1500 residuals and <= 11 parameters per-solve set-up dominates
-// in Ceres, and this loop is measured faster (README, "Benchmarks").
+// Ceres: on the same 11-parameter, 1,482-point problem from the same start,
+// sqgrasp-bench-speed measured 1.76 ms here against 4.68 ms for Ceres 2.1 (one
+// residual block for all points) with the same final cost (README, "Benchmarks").
 SolveSummary SolveLm(const Problem& problem, Model* model, int max_iterations, double tolerance) {
   SolveSummary summary;
   const int n_free = problem.full ? 11 : 5;
