@@ -491,6 +491,20 @@ WeightedCloud Subsample(const WeightedCloud& cloud, size_t size, std::mt19937& r
   return out;
 }
 
+// The least-squares problem the options describe (points, weights, loss
+// scale and table constraint are set per stage).
+Problem MakeProblem(const FitOptions& options, Workspace* workspace) {
+  Problem problem;
+  problem.workspace = workspace;
+  problem.kind = options.residual;
+  problem.full = options.mode == FitMode::kFull;
+  problem.lower << options.min_semi_axis_m, options.min_semi_axis_m, options.min_semi_axis_m,
+      options.min_exponent, options.min_exponent;
+  problem.upper << options.max_semi_axis_m, options.max_semi_axis_m, options.max_semi_axis_m,
+      options.max_exponent, options.max_exponent;
+  return problem;
+}
+
 }  // namespace
 
 const char* ToString(MirrorMode mode) {
@@ -607,14 +621,7 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
   const FreeSpaceImage free_space(points, options.sensor_origin);
 
   Workspace workspace;
-  Problem problem;
-  problem.workspace = &workspace;
-  problem.kind = options.residual;
-  problem.full = options.mode == FitMode::kFull;
-  problem.lower << options.min_semi_axis_m, options.min_semi_axis_m, options.min_semi_axis_m,
-      options.min_exponent, options.min_exponent;
-  problem.upper << options.max_semi_axis_m, options.max_semi_axis_m, options.max_semi_axis_m,
-      options.max_exponent, options.max_exponent;
+  Problem problem = MakeProblem(options, &workspace);
   problem.table = table;
   problem.constraint = constraint;
   const double mean_axis = box.half_extents.mean();
@@ -794,14 +801,7 @@ FitResult SolveFromStart(const std::vector<Eigen::Vector3d>& points, const Super
                          const FitOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   Workspace workspace;
-  Problem problem;
-  problem.workspace = &workspace;
-  problem.kind = options.residual;
-  problem.full = options.mode == FitMode::kFull;
-  problem.lower << options.min_semi_axis_m, options.min_semi_axis_m, options.min_semi_axis_m,
-      options.min_exponent, options.min_exponent;
-  problem.upper << options.max_semi_axis_m, options.max_semi_axis_m, options.max_semi_axis_m,
-      options.max_exponent, options.max_exponent;
+  Problem problem = MakeProblem(options, &workspace);
   problem.points = &points;
   problem.loss_scale = options.loss_scale_m;
   Model m;
