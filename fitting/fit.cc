@@ -737,17 +737,20 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
   }
   WeightedCloud final_cloud = stage1;
 
-  // Stage 2 (kEstimated, full mode): candidate true centres — the centre of
+  // Stage 2 (kEstimated, full mode): a candidate true centre — with a table
+  // the table-aware box centre (table contact, footprint), else the centre of
   // the best visible-only fit (behind the visible surface, from the model's
-  // symmetry) and the table-aware box centre (table contact, footprint).
-  // Reflected points that would lie where the camera saw free space are
-  // dropped; centre and shape are refined together on visible + reflected
-  // points, and the candidate that best explains the visible points and free
-  // space wins.
+  // symmetry). Reflected points that would lie where the camera saw free
+  // space are dropped; centre and shape are refined together on visible +
+  // reflected points, and this candidate replaces the visible-only fit when it
+  // explains the visible points and free space better. (With a table, also
+  // trying the visible-fit centre gave the same 90 % of good fits on 100
+  // benchmark views at a lower median IoU, 0.980 against 0.983, and 1.2 ms
+  // more; that centre alone gave 86 %.)
   if (options.mirror == MirrorMode::kEstimated && options.mode == FitMode::kFull) {
     const Model visible_best = best;
-    std::vector<Eigen::Vector3d> centers = {visible_best.t};
-    if (table) centers.push_back(box.X_WB.translation());
+    const std::vector<Eigen::Vector3d> centers = {table ? Eigen::Vector3d(box.X_WB.translation())
+                                                        : visible_best.t};
     for (const Eigen::Vector3d& c : centers) {
       WeightedCloud mirrored = MakeCloud(points, &c, free_space, table, true);
       Model m = visible_best;
