@@ -95,7 +95,10 @@ int Run(int argc, char** argv) {
   app.add_option("--refine-iterations", tuned.max_refine_iterations,
                  "FitOptions::max_refine_iterations");
   app.add_option("--loss-scale", tuned.loss_scale_m, "FitOptions::loss_scale_m (metres)");
+  bool no_restarts = false;
+  app.add_flag("--no-restarts", no_restarts, "FitOptions::axis_restarts = false");
   CLI11_PARSE(app, argc, argv);
+  tuned.axis_restarts = !no_restarts;
 
   std::vector<Condition> conditions = {{"sigma_0mm", 0.0, 0.0},
                                        {"sigma_1mm", 0.001, 0.0},
@@ -225,6 +228,14 @@ int Run(int argc, char** argv) {
         {"target_points", target_points},
         {"chamfer_spacing_m", chamfer_spacing},
         {"hardware_threads", std::thread::hardware_concurrency()},
+        {"solver",
+         {{"subsample_size", tuned.subsample_size},
+          {"screening_iterations", tuned.screening_iterations},
+          {"num_finalists", tuned.num_finalists},
+          {"max_iterations", tuned.max_iterations},
+          {"max_refine_iterations", tuned.max_refine_iterations},
+          {"loss_scale_m", tuned.loss_scale_m},
+          {"axis_restarts", tuned.axis_restarts}}},
         {"timing", "fit.time_ms: single-thread wall time of FitSuperquadric"}}},
       {"results", results}};
   const std::string text = doc.dump(2) + "\n";
