@@ -428,21 +428,63 @@ class FreeSpaceImage {
 // Depth tolerance of the free-space tests, metres.
 constexpr double kFreeSpaceDepthTolerance = 0.01;
 
-// Share of the model's camera-facing surface (a fixed 12 x 24 parametric grid)
-// that lies where the camera saw free space; samples below the table are
-// hidden by it and not counted. For a convex model every facing point is
-// visible, so a good model scores near 0.
+// Samples of the free-space test: latitudes and longitudes of a fixed grid.
+constexpr int kViolationEta = 16, kViolationOmega = 32;
+
+// sign(v)·|v|^e for the grid, from precomputed log|v| (one exp, no pow).
+void GridPowers(const std::vector<double>& log_abs, const std::vector<double>& sign, double e,
+                std::vector<double>* out) {
+  out->resize(log_abs.size());
+  for (size_t k = 0; k < log_abs.size(); ++k) (*out)[k] = sign[k] * std::exp(e * log_abs[k]);
+}
+
+// log|cos|, log|sin| and their signs over the grid's angles (built once).
+struct SurfaceGrid {
+  std::vector<double> log_cos_eta, log_sin_eta, sign_sin_eta, ones_eta;
+  std::vector<double> log_cos_omega, log_sin_omega, sign_cos_omega, sign_sin_omega;
+  SurfaceGrid() {
+    for (int i = 0; i < kViolationEta; ++i) {
+      const double eta = -M_PI / 2 + M_PI * (i + 0.5) / kViolationEta;
+      log_cos_eta.push_back(std::log(std::cos(eta)));  // cos > 0 inside the open range
+      log_sin_eta.push_back(std::log(std::abs(std::sin(eta))));
+      sign_sin_eta.push_back(eta < 0 ? -1.0 : 1.0);
+      ones_eta.push_back(1.0);
+    }
+    for (int j = 0; j < kViolationOmega; ++j) {
+      const double omega = -M_PI + 2 * M_PI * (j + 0.5) / kViolationOmega;
+      log_cos_omega.push_back(std::log(std::abs(std::cos(omega))));
+      log_sin_omega.push_back(std::log(std::abs(std::sin(omega))));
+      sign_cos_omega.push_back(std::cos(omega) < 0 ? -1.0 : 1.0);
+      sign_sin_omega.push_back(std::sin(omega) < 0 ? -1.0 : 1.0);
+    }
+  }
+};
+
+// Share of the model's camera-facing surface (a fixed 16 x 32 parametric grid,
+// thesis eq. 3.5, normals by Barr's exponents 2 − e) that lies where the camera
+// saw free space; samples below the table are hidden by it and not counted.
+// For a convex model every facing point is visible, so a good model scores
+// near 0. The grid is separable: 8 rows of powers instead of a pow per sample.
 double SurfaceViolation(const Model& m, const FreeSpaceImage& image,
                         const Eigen::Vector3d& sensor_origin, const Plane* table) {
-  const Superquadric sq(m.shape.head<3>(), m.shape[3], m.shape[4]);
+  static const SurfaceGrid grid;
+  const double a1 = m.shape[0], a2 = m.shape[1], a3 = m.shape[2], e1 = m.shape[3], e2 = m.shape[4];
+  std::vector<double> ce, se, cn, sn, cw, sw, cwn, swn;
+  GridPowers(grid.log_cos_eta, grid.ones_eta, e1, &ce);
+  GridPowers(grid.log_sin_eta, grid.sign_sin_eta, e1, &se);
+  GridPowers(grid.log_cos_eta, grid.ones_eta, 2.0 - e1, &cn);
+  GridPowers(grid.log_sin_eta, grid.sign_sin_eta, 2.0 - e1, &sn);
+  GridPowers(grid.log_cos_omega, grid.sign_cos_omega, e2, &cw);
+  GridPowers(grid.log_sin_omega, grid.sign_sin_omega, e2, &sw);
+  GridPowers(grid.log_cos_omega, grid.sign_cos_omega, 2.0 - e2, &cwn);
+  GridPowers(grid.log_sin_omega, grid.sign_sin_omega, 2.0 - e2, &swn);
   int facing = 0, violating = 0;
-  constexpr int kEta = 12, kOmega = 24;
-  for (int i = 0; i < kEta; ++i) {
-    const double eta = -M_PI / 2 + M_PI * (i + 0.5) / kEta;
-    for (int j = 0; j < kOmega; ++j) {
-      const double omega = -M_PI + 2 * M_PI * (j + 0.5) / kOmega;
-      const Eigen::Vector3d p = m.R * sq.SurfacePointO(eta, omega) + m.t;
-      const Eigen::Vector3d n = m.R * sq.SurfaceNormalO(eta, omega);
+  for (int i = 0; i < kViolationEta; ++i) {
+    for (int j = 0; j < kViolationOmega; ++j) {
+      const Eigen::Vector3d p =
+          m.R * Eigen::Vector3d(a1 * ce[i] * cw[j], a2 * ce[i] * sw[j], a3 * se[i]) + m.t;
+      const Eigen::Vector3d n =
+          m.R * Eigen::Vector3d(cn[i] * cwn[j] / a1, cn[i] * swn[j] / a2, sn[i] / a3);
       if (n.dot(sensor_origin - p) <= 0) continue;
       if (table && table->SignedDistance(p) < 0.005) continue;
       ++facing;
