@@ -167,8 +167,8 @@ struct SolveSummary {
 // Levenberg–Marquardt with Marquardt scaling and bound constraints on the
 // shape parameters by projection with an active set. Hand-written rather than
 // Ceres: on the same 11-parameter, 1,482-point problem from the same start,
-// sqgrasp-bench-speed measured 1.76 ms here against 4.68 ms for Ceres 2.1 (one
-// residual block for all points) with the same final cost (README, "Benchmarks").
+// sqgrasp-bench-speed measured this loop 2.7–3.3× faster than Ceres 2.1 (one
+// residual block for all points), with the same final cost (README).
 SolveSummary SolveLm(const Problem& problem, Model* model, int max_iterations, double tolerance) {
   SolveSummary summary;
   const int n_free = problem.full ? 11 : 5;
