@@ -314,13 +314,7 @@ std::string CheckPoints(const std::vector<Eigen::Vector3d>& points, const char* 
         << kMinPoints << " are needed.";
     return msg.str();
   }
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) mean += p;
-  mean /= static_cast<double>(points.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
-  cov /= static_cast<double>(points.size());
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();
+  const Eigen::Vector3d ev = ComputePrincipalAxes(points).variances;
   // Collinear: the second principal spread is below 10 µm (or negligible
   // against the first); a superquadric is undetermined then.
   if (ev[1] < 1e-10 || ev[1] < 1e-12 * ev[2]) {

@@ -109,15 +109,26 @@ OrientedBox TableAlignedBox(const std::vector<Eigen::Vector3d>& points_W, const 
   return box;
 }
 
-OrientedBox PcaBox(const std::vector<Eigen::Vector3d>& points_W) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points_W) mean += p;
-  mean /= static_cast<double>(points_W.size());
+PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points_W) {
+  if (points_W.empty()) {
+    throw std::invalid_argument("ComputePrincipalAxes(): no points; pass at least one point.");
+  }
+  PrincipalAxes out;
+  for (const auto& p : points_W) out.mean += p;
+  out.mean /= static_cast<double>(points_W.size());
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points_W) cov += (p - mean) * (p - mean).transpose();
+  for (const auto& p : points_W) cov += (p - out.mean) * (p - out.mean).transpose();
   cov /= static_cast<double>(points_W.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  Eigen::Matrix3d R = eig.eigenvectors();  // columns by increasing eigenvalue
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  out.variances = eig.eigenvalues();
+  out.axes = eig.eigenvectors();  // columns by increasing eigenvalue
+  return out;
+}
+
+OrientedBox PcaBox(const std::vector<Eigen::Vector3d>& points_W) {
+  const PrincipalAxes pca = ComputePrincipalAxes(points_W);
+  const Eigen::Vector3d& mean = pca.mean;
+  Eigen::Matrix3d R = pca.axes;
   if (R.determinant() < 0) R.col(0) = -R.col(0);
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
   for (const auto& p : points_W) {

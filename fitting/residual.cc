@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "sqgrasp/geometry/log_space.h"
+
 namespace sqgrasp {
 namespace internal {
 namespace {
@@ -11,13 +13,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Above this log-magnitude the direct sums could overflow; use log-sum-exp.
 constexpr double kDirectLogLimit = 600.0;
-
-double LogSumExp(double a, double b) {
-  if (a == -kInf) return b;
-  if (b == -kInf) return a;
-  const double hi = std::max(a, b);
-  return hi + std::log1p(std::exp(-std::abs(a - b)));
-}
 
 // Per-shape constants, hoisted out of the per-point loop.
 struct ShapeConstants {

@@ -6,18 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/geometry/log_space.h"
+
 namespace sqgrasp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// log(exp(a) + exp(b)) without overflow; either argument may be -infinity.
-double LogSumExp(double a, double b) {
-  if (a == -kInf) return b;
-  if (b == -kInf) return a;
-  const double hi = std::max(a, b);
-  return hi + std::log1p(std::exp(-std::abs(a - b)));
-}
 
 // log|x|, -infinity for 0.
 double LogAbs(double x) { return std::log(std::abs(x)); }

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/geometry/log_space.h"
 #include "sqgrasp/geometry/superquadric.h"
 
 namespace sqgrasp {
@@ -14,14 +15,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMinToroidExponent = 0.1;
 constexpr double kMaxToroidExponent = 2.0;
-
-/// log(exp(a) + exp(b)); either may be -infinity.
-double LogAddExp(double a, double b) {
-  if (a == -kInf) return b;
-  if (b == -kInf) return a;
-  const double hi = std::max(a, b);
-  return hi + std::log1p(std::exp(-std::abs(a - b)));
-}
 
 /// log|exp(a) − exp(b)|; -infinity when equal.
 double LogAbsDiffExp(double a, double b) {
@@ -56,12 +49,12 @@ double Supertoroid::InsideOutsideO(const Eigen::Vector3d& p_O) const {
   // |R − a4|^(2/e1) + |z/a3|^(2/e1) = 1 (DESIGN.md §9).
   const double lx = (2.0 / e2_) * std::log(std::abs(p_O.x()) / semi_axes_.x());
   const double ly = (2.0 / e2_) * std::log(std::abs(p_O.y()) / semi_axes_.y());
-  const double lxy = LogAddExp(lx, ly);
+  const double lxy = LogSumExp(lx, ly);
   const double log_radius = lxy == -kInf ? -kInf : 0.5 * e2_ * lxy;
   const double log_tube = LogAbsDiffExp(log_radius, std::log(a4_));
   const double lr = log_tube == -kInf ? -kInf : (2.0 / e1_) * log_tube;
   const double lz = (2.0 / e1_) * std::log(std::abs(p_O.z()) / semi_axes_.z());
-  return std::exp(LogAddExp(lr, lz));
+  return std::exp(LogSumExp(lr, lz));
 }
 
 Eigen::Vector3d Supertoroid::SurfacePointO(double eta, double omega) const {
