@@ -15,7 +15,9 @@ endif
 SOURCES = $(shell find . \( -path './build*' -o -path './.git' \) -prune -o \
             \( -name '*.h' -o -name '*.cc' \) -type f -print)
 
-.PHONY: all deps build test demo bench format format-check clean
+FUZZ_SECONDS ?= 60
+
+.PHONY: all deps build test demo bench fuzz format format-check clean
 
 all: build
 
@@ -36,7 +38,12 @@ demo: build
 
 bench: build
 	@mkdir -p $(BUILD_DIR)/bench
+	$(BUILD_DIR)/bin/sqgrasp-bench-segment --fit -o $(BUILD_DIR)/bench/segment.json
 	$(BUILD_DIR)/bin/sqgrasp-bench-fit -o $(BUILD_DIR)/bench/fit.json
+
+# Fuzzes the PCD/PLY readers in build-fuzz/ (clang-14, ASan + UBSan).
+fuzz: deps
+	bash scripts/fuzz.sh $(FUZZ_SECONDS)
 
 format:
 	clang-format -i $(SOURCES)

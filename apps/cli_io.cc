@@ -99,11 +99,12 @@ Json FitSummaryJson(const FitSummary& summary) {
   return json;
 }
 
-Json TableJson(const Plane& table) {
+Json TableJson(const Plane& table, const std::vector<Eigen::Vector3d>& hull) {
   Json json;
   json["normal"] = ToJson(table.normal());
   json["offset_m"] = table.offset();
   json["hull_m"] = Json::array();
+  for (const Eigen::Vector3d& p : hull) json["hull_m"].push_back(ToJson(p));
   return json;
 }
 
@@ -117,11 +118,11 @@ Json ObjectJson(int id, int num_points, const FitResult& fit) {
 }
 
 Json ResultDocument(const std::optional<Plane>& table, const Json& objects,
-                    const TimingMs& timing) {
+                    const TimingMs& timing, const std::vector<Eigen::Vector3d>& hull) {
   Json document;
   document["schema"] = kSchema;
   document["frame"] = "camera";
-  if (table) document["table"] = TableJson(*table);
+  if (table) document["table"] = TableJson(*table, hull);
   document["objects"] = objects;
   document["grasps"] = Json::array();
   Json timing_json;

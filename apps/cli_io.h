@@ -56,15 +56,16 @@ Json SuperquadricJson(const Superquadric& superquadric);
 /// {"rms_radial_m", "iterations", "time_ms", "termination", "message",
 /// "final_cost"}.
 Json FitSummaryJson(const FitSummary& summary);
-/// {"normal", "offset_m", "hull_m"}; the hull is empty until segmentation
-/// computes one.
-Json TableJson(const Plane& table);
+/// {"normal", "offset_m", "hull_m"}; the hull is the segmented table's convex
+/// hull (empty when the table was given, not found).
+Json TableJson(const Plane& table, const std::vector<Eigen::Vector3d>& hull = {});
 /// One entry of "objects": {"id", "num_points", "superquadric", "fit"}.
 Json ObjectJson(int id, int num_points, const FitResult& fit);
 
 /// The whole `sqgrasp/1` document in the camera frame: "table" only when a
 /// table is given, `objects` as built by ObjectJson, no grasps yet.
-Json ResultDocument(const std::optional<Plane>& table, const Json& objects, const TimingMs& timing);
+Json ResultDocument(const std::optional<Plane>& table, const Json& objects, const TimingMs& timing,
+                    const std::vector<Eigen::Vector3d>& hull = {});
 
 /// Checks, before any work, that `path` can be an output file: not a
 /// directory, and its directory exists.

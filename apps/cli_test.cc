@@ -288,9 +288,66 @@ TEST_F(CliTest, WrongNumberOfTableValuesExitsTwo) {
                    "--table");
 }
 
-TEST_F(CliTest, WithoutObjectOnlyExitsTwoAndSaysSo) {
+TEST_F(CliTest, SceneFitRejectsTableOption) {
   const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
-  ExpectUsageError({"fit", input, "-o", "out.json"}, "pass --object-only");
+  ExpectUsageError({"fit", input, "--table", "0", "0", "1", "0", "-o", "out.json"},
+                   "--object-only");
+}
+
+TEST_F(CliTest, SegmentRejectsBadModeAndCrop) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError({"segment", input, "--mode", "lccp", "-o", "out.json"}, "lccp");
+  ExpectUsageError({"segment", input, "--crop", "1", "1", "1", "0", "0", "0", "-o", "out.json"},
+                   "--crop");
+  ExpectUsageError({"segment", input, "--crop", "1", "2", "-o", "out.json"}, "--crop");
+  ExpectUsageError({"segment", "absent.pcd", "-o", "out.json"}, "absent.pcd");
+  ExpectUsageError({"segment", "depth.png", "-o", "out.json"}, "intrinsics");
+}
+
+// A real Kinect scene: one mug on a table (../shared/data/scans/table_mug.pcd).
+std::string TableMugScan() {
+  return std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/table_mug.pcd";
+}
+
+TEST_F(CliTest, SegmentWritesJsonAndLabelledCloud) {
+  const std::string scan = TableMugScan();
+  if (!fs::exists(scan)) GTEST_SKIP() << "shared data not found: " << scan;
+  // Negative crop corners parse as values; the box holds the whole scene.
+  const CliRun run = Run({"segment", scan, "--crop", "-2", "-2", "-0", "2", "2", "3", "--mode",
+                          "euclidean", "--labels-out", "labels.pcd", "-o", "out.json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "");
+  EXPECT_EQ(Entries(), (std::set<std::string>{"labels.pcd", "out.json"}));
+  const Json doc = Json::parse(ReadFile(dir_ / "out.json"));
+  EXPECT_EQ(doc.at("mode"), "euclidean");
+  ASSERT_TRUE(doc.at("table").is_object());
+  EXPECT_GE(doc["table"]["hull_m"].size(), 3u);
+  EXPECT_LT(doc["table"]["normal"][1].get<double>(), -0.5);  // up is -y in the camera frame
+  ASSERT_EQ(doc.at("objects").size(), 1u);
+  EXPECT_EQ(doc["objects"][0]["id"], 2);
+  EXPECT_GT(doc["objects"][0]["num_points"].get<int>(), 10000);
+  // The labels file is the input again: same point count, labels 0, 1, 2.
+  const std::string labels = ReadFile(dir_ / "labels.pcd");
+  EXPECT_THAT(labels, HasSubstr("label"));
+  EXPECT_THAT(labels, HasSubstr("POINTS " + std::to_string(doc["num_file_points"].get<int>())));
+}
+
+TEST_F(CliTest, SceneFitWritesTableAndObjects) {
+  const std::string scan = TableMugScan();
+  if (!fs::exists(scan)) GTEST_SKIP() << "shared data not found: " << scan;
+  const CliRun run = Run({"fit", scan});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  Json doc;
+  ASSERT_NO_THROW(doc = Json::parse(run.out)) << run.out;
+  EXPECT_EQ(doc.at("schema"), "sqgrasp/1");
+  EXPECT_GE(doc["table"]["hull_m"].size(), 3u);
+  ASSERT_EQ(doc.at("objects").size(), 1u);
+  const Json& sq = doc["objects"][0]["superquadric"];
+  for (const Json& a : sq["semi_axes_m"]) {
+    EXPECT_GT(a.get<double>(), 0.02);  // a mug: 2-8 cm semi-axes
+    EXPECT_LT(a.get<double>(), 0.10);
+  }
+  EXPECT_GE(doc["timing_ms"]["total"].get<double>(), doc["timing_ms"]["fitting"].get<double>());
 }
 
 TEST_F(CliTest, MissingOutputDirectoryExitsTwo) {
@@ -366,7 +423,8 @@ TEST_F(CliTest, FitHelpMentionsEveryOption) {
   const CliRun run = Run({"fit", "--help"});
   EXPECT_EQ(run.exit_code, 0);
   for (const char* word :
-       {"INPUT", "--object-only", "--table", "NX NY NZ D", "--mirror", "none|bbox|estimated",
+       {"INPUT", "--object-only", "--table", "NX NY NZ D", "--segmentation", "--crop",
+        "--intrinsics", "--mirror", "none|bbox|estimated",
         "--mode", "shape|full", "--residual", "radial|solina", "--viewpoint", "-o", "--output",
         "--help", "Exit codes"}) {
     EXPECT_THAT(run.out, HasSubstr(word));
@@ -376,7 +434,7 @@ TEST_F(CliTest, FitHelpMentionsEveryOption) {
 TEST_F(CliTest, TopLevelHelpListsCommandsAndVersion) {
   const CliRun help = Run({"--help"});
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* word : {"fit", "demo", "--version", "--help"}) {
+  for (const char* word : {"fit", "segment", "demo", "--version", "--help"}) {
     EXPECT_THAT(help.out, HasSubstr(word));
   }
   const CliRun demo_help = Run({"demo", "--help"});

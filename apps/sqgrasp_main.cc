@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <malloc.h>
 #include <iostream>
 #include <optional>
 #include <random>
@@ -25,6 +26,9 @@
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"
 #include "sqgrasp/perception/cloud_io.h"
+#include "sqgrasp/perception/depth_io.h"
+#include "sqgrasp/perception/segmentation.h"
+#include "sqgrasp/pipeline/scene.h"
 #include "sqgrasp/synthetic/view.h"
 
 #ifndef SQGRASP_VERSION
@@ -56,14 +60,30 @@ std::string OneLine(std::string text) {
   return text;
 }
 
+// Scene options shared by `segment` and `fit` without --object-only.
+struct SceneArgs {
+  std::string intrinsics;
+  std::string segmentation = "touching";
+  std::vector<double> crop;
+  std::uint64_t seed = 0;
+};
+
 struct FitArgs {
   std::string input;
   bool object_only = false;
+  SceneArgs scene;
   std::vector<double> table;
   std::string mirror;
   std::string mode;
   std::string residual;
   std::vector<double> viewpoint;
+  std::string output;
+};
+
+struct SegmentArgs {
+  std::string input;
+  SceneArgs scene;
+  std::string labels_out;
   std::string output;
 };
 
@@ -110,16 +130,126 @@ FitOptions BuildFitOptions(const FitArgs& args) {
   return options;
 }
 
-int RunFit(const FitArgs& args) {
-  if (!args.object_only) {
-    throw UsageError(
-        "scene segmentation (table and object splitting) is not available yet, INPUT '" +
-        args.input + "', pass --object-only with a cloud that holds one object's points");
+SegmentationOptions BuildSegmentationOptions(const SceneArgs& args) {
+  SegmentationOptions options;
+  try {
+    options.mode = ParseSegmentationMode(args.segmentation);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("unknown segmentation mode '" + args.segmentation +
+                     "', use euclidean or touching");
   }
+  if (!args.crop.empty()) {
+    if (args.crop.size() != 6) {
+      throw UsageError("--crop takes 6 numbers, got " + std::to_string(args.crop.size()) +
+                       ", pass XMIN YMIN ZMIN XMAX YMAX ZMAX");
+    }
+    const Eigen::Vector3d min_m(args.crop[0], args.crop[1], args.crop[2]);
+    const Eigen::Vector3d max_m(args.crop[3], args.crop[4], args.crop[5]);
+    if (!min_m.allFinite() || !max_m.allFinite() || !(min_m.array() < max_m.array()).all()) {
+      throw UsageError(
+          "--crop needs finite corners with XMIN < XMAX, YMIN < YMAX and ZMIN < ZMAX, pass the "
+          "box's lower corner first");
+    }
+    options.crop_box = CropBox{min_m, max_m};
+  }
+  options.seed = args.seed;
+  options.Validate();
+  return options;
+}
+
+void AddSceneOptions(CLI::App* command, SceneArgs* args, const std::string& mode_flag) {
+  command
+      ->add_option("--intrinsics", args->intrinsics,
+                   "Pinhole intrinsics YAML (width, height, fx, fy, cx, cy, depth_scale) for a "
+                   "16-bit depth PNG INPUT.")
+      ->type_name("FILE");
+  command
+      ->add_option(mode_flag, args->segmentation,
+                   "How objects are split: touching (cuts the concave seams where objects "
+                   "touch; the default, best on mOSD) or euclidean (gaps only; faster).")
+      ->type_name("touching|euclidean")
+      ->capture_default_str();
+  command
+      ->add_option("--crop", args->crop,
+                   "Workspace box in the cloud's frame, metres; points outside are ignored.")
+      ->expected(6)
+      ->allow_extra_args(false)
+      ->delimiter(',')
+      ->type_name("XMIN YMIN ZMIN XMAX YMAX ZMAX");
+  command->add_option("--seed", args->seed, "Seed of the table RANSAC.")->capture_default_str();
+}
+
+Json BoundsJson(const Eigen::AlignedBox3d& box) {
+  Json json;
+  json["min_m"] = ToJson(box.min());
+  json["max_m"] = ToJson(box.max());
+  return json;
+}
+
+void WarnWithoutTable(const char* command, const Segmentation& segmentation,
+                      const std::string& input) {
+  if (segmentation.status != SegmentationStatus::kOk) {
+    std::fprintf(stderr, "sqgrasp %s: warning: %s in '%s': no objects\n", command,
+                 segmentation.message.c_str(), input.c_str());
+  }
+}
+
+int RunSegment(const SegmentArgs& args) {
+  const SegmentationOptions options = BuildSegmentationOptions(args.scene);
+  if (!args.output.empty()) CheckOutputPath(args.output);
+  if (!args.labels_out.empty()) CheckOutputPath(args.labels_out);
+
+  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
+  const Clock::time_point loaded = Clock::now();
+  const Segmentation segmentation = SegmentScene(cloud.points, cloud.sensor_origin, options);
+  const double perception_ms = MillisecondsSince(loaded);
+  WarnWithoutTable("segment", segmentation, args.input);
+
+  Json document;
+  document["schema"] = "sqgrasp-segmentation/1";
+  document["frame"] = "camera";
+  document["input"] = args.input;
+  document["mode"] = ToString(options.mode);
+  document["status"] = ToString(segmentation.status);
+  document["num_file_points"] = cloud.num_file_points;
+  document["num_valid_points"] = static_cast<int>(cloud.points.size());
+  if (segmentation.table) {
+    document["table"] = TableJson(segmentation.table->plane, segmentation.table->hull_m);
+    document["table"]["label"] = kTableLabel;
+    document["table"]["num_points"] = segmentation.table->num_points;
+  } else {
+    document["table"] = nullptr;
+  }
+  document["objects"] = Json::array();
+  for (size_t k = 0; k < segmentation.objects.size(); ++k) {
+    const SceneObject& object = segmentation.objects[k];
+    Json json;
+    json["id"] = kFirstObjectLabel + k;
+    json["num_points"] = static_cast<int>(object.point_indices.size());
+    json["bounds_m"] = BoundsJson(object.bounds);
+    document["objects"].push_back(json);
+  }
+  document["timing_ms"] = {{"perception", perception_ms}, {"total", MillisecondsSince(loaded)}};
+
+  if (!args.labels_out.empty()) {
+    WriteLabelledCloud(args.input,
+                       LabelsPerFilePoint(segmentation.labels, cloud.source_indices,
+                                          cloud.num_file_points),
+                       args.labels_out);
+  }
+  EmitDocument(document, args.output);
+  std::fprintf(stderr, "sqgrasp segment: %zu objects (%s mode) in %.1f ms%s%s\n",
+               segmentation.objects.size(), ToString(options.mode).c_str(), segmentation.time_ms,
+               args.labels_out.empty() ? "" : "; labels in ",
+               args.labels_out.empty() ? "" : args.labels_out.c_str());
+  return kExitSuccess;
+}
+
+int RunFitObject(const FitArgs& args) {
   FitOptions options = BuildFitOptions(args);
   if (!args.output.empty()) CheckOutputPath(args.output);
 
-  const LoadedCloud cloud = ReadPointCloud(args.input);
+  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
   const Clock::time_point loaded = Clock::now();
   if (args.viewpoint.empty()) options.sensor_origin = cloud.sensor_origin;
 
@@ -140,6 +270,56 @@ int RunFit(const FitArgs& args) {
                  fit.summary.time_ms, args.output.c_str());
   }
   return kExitSuccess;
+}
+
+int RunFitScene(const FitArgs& args) {
+  if (!args.table.empty()) {
+    throw UsageError("--table is for --object-only, INPUT '" + args.input +
+                     "', drop it: the scene's table is detected");
+  }
+  SceneOptions options;
+  options.segmentation = BuildSegmentationOptions(args.scene);
+  options.fit = BuildFitOptions(args);
+  if (!args.output.empty()) CheckOutputPath(args.output);
+
+  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
+  const Eigen::Vector3d sensor_origin =
+      args.viewpoint.empty() ? cloud.sensor_origin : options.fit.sensor_origin;
+  const SceneResult scene = FitScene(cloud.points, sensor_origin, options);
+  WarnWithoutTable("fit", scene.segmentation, args.input);
+
+  Json objects = Json::array();
+  int failed = 0;
+  for (const SceneObjectFit& object : scene.objects) {
+    if (!object.fitted) {
+      ++failed;
+      std::fprintf(stderr, "sqgrasp fit: warning: object %u (%d points) has no model: %s\n",
+                   object.label, object.num_points, object.error.c_str());
+      continue;
+    }
+    objects.push_back(ObjectJson(static_cast<int>(object.label), object.num_points, object.fit));
+  }
+  TimingMs timing;
+  timing.perception = scene.perception_ms;
+  timing.fitting = scene.fitting_ms;
+  timing.total = scene.total_ms;
+  std::optional<Plane> table;
+  std::vector<Eigen::Vector3d> hull;
+  if (scene.segmentation.table) {
+    table = scene.segmentation.table->plane;
+    hull = scene.segmentation.table->hull_m;
+  }
+  EmitDocument(ResultDocument(table, objects, timing, hull), args.output);
+  std::fprintf(stderr,
+               "sqgrasp fit: %zu objects fitted%s in %.1f ms (segmentation %.1f ms, fits %.1f "
+               "ms)\n",
+               scene.objects.size() - failed, failed ? " (some without a model)" : "",
+               scene.total_ms, scene.perception_ms, scene.fitting_ms);
+  return kExitSuccess;
+}
+
+int RunFit(const FitArgs& args) {
+  return args.object_only ? RunFitObject(args) : RunFitScene(args);
 }
 
 // The fitted semi-axes reordered to the true axes they are most parallel to,
@@ -227,21 +407,27 @@ void AddFitCommand(CLI::App& app, FitArgs* args) {
   args->residual = CliName(defaults.residual);
 
   CLI::App* fit = app.add_subcommand(
-      "fit", "Fit a superquadric to one object's points and write the sqgrasp/1 JSON result.");
+      "fit",
+      "Fit superquadrics to the objects of a scene (or, with --object-only, to one object's "
+      "points) and write the sqgrasp/1 JSON result.");
   fit->add_option("INPUT", args->input,
-                  "Point cloud of one object in the camera frame, metres: .pcd (ascii, binary or "
-                  "binary_compressed; organised or not; extra fields such as rgb or label are "
-                  "ignored) or .ply. NaN/Inf points are skipped; the PCD VIEWPOINT translation "
-                  "is the sensor origin, its rotation is ignored.")
+                  "Scene (or one object's points) in the camera frame, metres: .pcd (ascii, "
+                  "binary or binary_compressed; organised or not; extra fields such as rgb or "
+                  "label are ignored), .ply, or a 16-bit depth .png with --intrinsics. NaN/Inf "
+                  "points are skipped; the PCD VIEWPOINT translation is the sensor origin, its "
+                  "rotation is ignored.")
       ->required()
       ->type_name("FILE");
   fit->add_flag("--object-only", args->object_only,
-                "INPUT holds a single object's points (required for now: scene segmentation "
-                "into table and objects comes later).");
+                "INPUT holds a single object's points. Without it INPUT is a scene: the table "
+                "is found, the objects are split (see `sqgrasp segment`) and each is fitted, "
+                "in parallel, with the table as the support plane.");
+  AddSceneOptions(fit, &args->scene, "--segmentation");
   fit->add_option("--table", args->table,
-                  "Support plane n.p + d = 0 in the cloud's frame, with n pointing up, towards "
-                  "the camera's side (need not be unit length; negative values are fine). "
-                  "Enables the table-aligned pose and the rest-on-table constraint.")
+                  "With --object-only: support plane n.p + d = 0 in the cloud's frame, with n "
+                  "pointing up, towards the camera's side (need not be unit length; negative "
+                  "values are fine). Enables the table-aligned pose and the rest-on-table "
+                  "constraint.")
       ->expected(4)
       ->allow_extra_args(false)
       ->delimiter(',')
@@ -274,9 +460,39 @@ void AddFitCommand(CLI::App& app, FitArgs* args) {
                   "instead of stdout.")
       ->type_name("FILE");
   fit->footer(
-      "Example:\n"
+      "Examples:\n"
+      "  sqgrasp fit scene.pcd -o scene.json\n"
       "  sqgrasp fit mug.pcd --object-only --table 0 -0.7 -0.71 0.52 -o mug.json\n"
       "Exit codes: 0 success, 2 bad input or usage, 1 internal error.");
+}
+
+void AddSegmentCommand(CLI::App& app, SegmentArgs* args) {
+  CLI::App* segment = app.add_subcommand(
+      "segment",
+      "Find the table and split the objects on it; write the table plane and hull and each "
+      "object's point count and bounds as JSON, and optionally a labelled copy of the cloud.");
+  segment
+      ->add_option("INPUT", args->input,
+                   "Scene in the camera frame, metres: .pcd, .ply, or a 16-bit depth .png with "
+                   "--intrinsics. A `label` field in INPUT is never read.")
+      ->required()
+      ->type_name("FILE");
+  AddSceneOptions(segment, &args->scene, "--mode");
+  segment
+      ->add_option("--labels-out", args->labels_out,
+                   "Write INPUT again (same points, order and width x height) with a uint32 "
+                   "`label` field: 0 invalid or background, 1 table, 2, 3, ... objects (the ids "
+                   "of the JSON). Binary PCD, written atomically.")
+      ->type_name("LABELS.pcd");
+  segment
+      ->add_option("-o,--output", args->output,
+                   "Write the JSON result to FILE (atomically) instead of stdout.")
+      ->type_name("FILE");
+  segment->footer(
+      "Example:\n"
+      "  sqgrasp segment scene.pcd --labels-out labels.pcd -o segments.json\n"
+      "Exit codes: 0 success (also when no table or object is found), 2 bad input or usage, "
+      "1 internal error.");
 }
 
 void AddDemoCommand(CLI::App& app, DemoArgs* args) {
@@ -309,15 +525,15 @@ std::vector<std::string> ReversedArguments(int argc, char** argv) {
 std::string MessagePrefix(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "fit" || arg == "demo") return "sqgrasp " + arg + ": ";
+    if (arg == "fit" || arg == "segment" || arg == "demo") return "sqgrasp " + arg + ": ";
   }
   return "sqgrasp: ";
 }
 
 int Main(int argc, char** argv) {
   CLI::App app{
-      "sqgrasp: superquadric models (and, later, grasps) for unknown objects seen in one depth "
-      "view.",
+      "sqgrasp: tables, objects and superquadric models (and, later, grasps) for unknown "
+      "objects seen in one depth view.",
       "sqgrasp"};
   app.set_version_flag("--version", std::string("sqgrasp ") + SQGRASP_VERSION);
   app.require_subcommand(1);
@@ -326,8 +542,10 @@ int Main(int argc, char** argv) {
       "Exit codes: 0 success, 2 bad input or usage, 1 internal error.\n"
       "Run 'sqgrasp COMMAND --help' for a command's options.");
   FitArgs fit_args;
+  SegmentArgs segment_args;
   DemoArgs demo_args;
   AddFitCommand(app, &fit_args);
+  AddSegmentCommand(app, &segment_args);
   AddDemoCommand(app, &demo_args);
 
   const std::string prefix = MessagePrefix(argc, argv);
@@ -343,6 +561,7 @@ int Main(int argc, char** argv) {
 
   try {
     if (app.got_subcommand("fit")) return RunFit(fit_args);
+    if (app.got_subcommand("segment")) return RunSegment(segment_args);
     if (app.got_subcommand("demo")) return RunDemo(demo_args);
     std::cerr << prefix << "no command given, run with --help" << std::endl;
     return kExitUsage;
@@ -365,4 +584,13 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace sqgrasp::cli
 
-int main(int argc, char** argv) { return sqgrasp::cli::Main(argc, argv); }
+int main(int argc, char** argv) {
+  // Keep freed memory in the heap instead of returning it to the kernel: the
+  // loader's buffers (a 640x480 PCD is several MB) are then reused by the
+  // segmentation, which saves thousands of first-touch page faults in the
+  // timed part of a run (costly on virtual machines: measured 51-68 ms
+  // segmentation before, 31-35 ms after, on the mOSD scenes).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  return sqgrasp::cli::Main(argc, argv);
+}

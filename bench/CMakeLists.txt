@@ -24,3 +24,13 @@ if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
 else()
   message(STATUS "sqgrasp: Google Benchmark not found; sqgrasp-bench-speed is not built")
 endif()
+
+add_executable(sqgrasp-bench-segment segmentation_benchmark.cc)
+target_link_libraries(sqgrasp-bench-segment PRIVATE sqgrasp::pipeline sqgrasp::perception
+    sqgrasp::synthetic
+    nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_options(sqgrasp-bench-segment PRIVATE ${SQGRASP_WARNINGS})
+target_compile_definitions(sqgrasp-bench-segment PRIVATE
+    SQGRASP_SHARED_DATA_DIR="${SQGRASP_SHARED_DATA_DIR}")
+set_target_properties(sqgrasp-bench-segment PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

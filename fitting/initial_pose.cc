@@ -8,10 +8,6 @@
 namespace sqgrasp {
 namespace {
 
-double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
 // Any unit vector perpendicular to n.
 Eigen::Vector3d Perpendicular(const Eigen::Vector3d& n) {
   const Eigen::Vector3d helper =
@@ -20,26 +16,6 @@ Eigen::Vector3d Perpendicular(const Eigen::Vector3d& n) {
 }
 
 }  // namespace
-
-std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points) {
-  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  if (points.size() < 3) return points;
-  std::vector<Eigen::Vector2d> hull(2 * points.size());
-  size_t k = 0;
-  for (const auto& p : points) {  // lower hull
-    while (k >= 2 && Cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
-    hull[k++] = p;
-  }
-  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper hull
-    while (k >= lower && Cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);
-  return hull;
-}
 
 Rectangle2d MinAreaRectangle(const std::vector<Eigen::Vector2d>& points) {
   if (points.empty()) {

@@ -4,12 +4,9 @@
 #include <vector>
 
 #include "sqgrasp/geometry/plane.h"
+#include "sqgrasp/geometry/polygon.h"
 
 namespace sqgrasp {
-
-/// Convex hull of 2D points, counter-clockwise, without collinear points
-/// (Andrew's monotone chain). Fewer than 3 distinct points give them back.
-std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points);
 
 /// A rectangle in the plane: centre, unit direction of its first side, and
 /// half-lengths along that side and the perpendicular one (counter-clockwise).

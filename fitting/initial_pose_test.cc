@@ -12,19 +12,6 @@ namespace {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-TEST(ConvexHull2d, KeepsCornersDropsInteriorAndCollinearPoints) {
-  std::vector<Vector2d> points = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0.5}, {0.5, 0}, {0.2, 0.7}};
-  const auto hull = ConvexHull2d(points);
-  ASSERT_EQ(hull.size(), 4u);
-  double area = 0;  // shoelace: positive for counter-clockwise
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Vector2d& a = hull[i];
-    const Vector2d& b = hull[(i + 1) % hull.size()];
-    area += a.x() * b.y() - b.x() * a.y();
-  }
-  EXPECT_NEAR(0.5 * area, 1.0, 1e-12);
-}
-
 TEST(MinAreaRectangle, RecoversRotatedRectangleExactly) {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(-1, 1), angle(-M_PI, M_PI);

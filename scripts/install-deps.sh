@@ -21,7 +21,12 @@ readonly PACKAGES=(
   libbenchmark-dev
   libceres-dev
   libtbb-dev
+  libpng-dev
+  libyaml-cpp-dev
   clang-format
+  # scripts/fuzz.sh: libFuzzer, ASan and UBSan come with clang's runtime.
+  clang-14
+  libclang-rt-14-dev
 )
 
 # Prints the packages of PACKAGES that are not fully installed.

@@ -1,7 +1,7 @@
 sqgrasp_module(synthetic
-  SOURCES view.cc
+  SOURCES view.cc clutter.cc
   DEPS sqgrasp::geometry)
 
 sqgrasp_test(synthetic_test
-  SOURCES view_test.cc
+  SOURCES view_test.cc clutter_test.cc
   DEPS sqgrasp::synthetic)

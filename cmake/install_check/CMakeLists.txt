@@ -4,4 +4,4 @@ project(sqgrasp_install_check LANGUAGES CXX)
 
 find_package(sqgrasp REQUIRED)
 add_executable(consumer consumer.cc)
-target_link_libraries(consumer PRIVATE sqgrasp::fitting sqgrasp::perception)
+target_link_libraries(consumer PRIVATE sqgrasp::pipeline sqgrasp::fitting sqgrasp::perception)

@@ -7,6 +7,7 @@
 
 #include "sqgrasp/fitting/fit.h"
 #include "sqgrasp/perception/cloud_io.h"
+#include "sqgrasp/pipeline/scene.h"
 
 int main() {
   // A full ellipsoid with semi-axes 3, 4 and 5 cm, half a metre away.
@@ -25,6 +26,10 @@ int main() {
   std::printf("fitted semi-axes %.4f %.4f %.4f m (%s)\n", fit.superquadric.a1(),
               fit.superquadric.a2(), fit.superquadric.a3(),
               sqgrasp::ToString(fit.summary.termination));
+
+  // The scene pipeline (segmentation + parallel fits, TBB) links and runs.
+  const sqgrasp::SceneResult scene = sqgrasp::FitScene(points, Eigen::Vector3d::Zero());
+  std::printf("scene: %zu objects\n", scene.objects.size());
 
   // Exercises the PCL-backed reader through the exported link interface.
   try {

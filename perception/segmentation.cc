@@ -1,0 +1,698 @@
+#include "sqgrasp/perception/segmentation.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include "sqgrasp/geometry/polygon.h"
+
+namespace sqgrasp {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+// Cell coordinates packed into 63 bits, 21 per axis (±2^20 cells: ±5 km at 5 mm).
+std::uint64_t PackCell(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+  constexpr std::int64_t kOffset = std::int64_t{1} << 20;
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+  return ((static_cast<std::uint64_t>(ix + kOffset) & kMask) << 42) |
+         ((static_cast<std::uint64_t>(iy + kOffset) & kMask) << 21) |
+         (static_cast<std::uint64_t>(iz + kOffset) & kMask);
+}
+
+Eigen::Array3i CellOf(const Eigen::Vector3d& p, double inverse_cell) {
+  return (p.array() * inverse_cell).floor().cast<int>();
+}
+
+// Open-addressing map from packed cell keys to dense ids. Hand-written rather
+// than std::unordered_map: the voxel grid inserts every input point (300k for
+// a 640×480 frame), and a flat table with linear probing is several times
+// faster there than node-based buckets.
+class CellMap {
+ public:
+  // `expected`: a guess of the number of keys; the table grows as needed.
+  explicit CellMap(size_t expected) {
+    size_t capacity = 16;
+    while (capacity < 2 * expected) capacity *= 2;
+    keys_.assign(capacity, kEmpty);
+    ids_.resize(capacity);
+    mask_ = capacity - 1;
+  }
+
+  // The id of `key`, inserting `next_id` when it is new.
+  int FindOrInsert(std::uint64_t key, int next_id) {
+    for (size_t slot = Hash(key) & mask_;; slot = (slot + 1) & mask_) {
+      if (keys_[slot] == key) return ids_[slot];
+      if (keys_[slot] == kEmpty) {
+        keys_[slot] = key;
+        ids_[slot] = next_id;
+        if (2 * ++size_ > keys_.size()) Grow();
+        return next_id;
+      }
+    }
+  }
+
+  // The id of `key`, or -1.
+  int Find(std::uint64_t key) const {
+    for (size_t slot = Hash(key) & mask_;; slot = (slot + 1) & mask_) {
+      if (keys_[slot] == key) return ids_[slot];
+      if (keys_[slot] == kEmpty) return -1;
+    }
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  static size_t Hash(std::uint64_t key) {  // splitmix64 finaliser
+    key ^= key >> 30;
+    key *= 0xbf58476d1ce4e5b9ULL;
+    key ^= key >> 27;
+    key *= 0x94d049bb133111ebULL;
+    key ^= key >> 31;
+    return static_cast<size_t>(key);
+  }
+
+  // Doubles the table, keeping the load factor at most 1/2.
+  void Grow() {
+    std::vector<std::uint64_t> keys(2 * keys_.size(), kEmpty);
+    std::vector<int> ids(keys.size());
+    const size_t mask = keys.size() - 1;
+    for (size_t i = 0; i < keys_.size(); ++i) {
+      if (keys_[i] == kEmpty) continue;
+      size_t slot = Hash(keys_[i]) & mask;
+      while (keys[slot] != kEmpty) slot = (slot + 1) & mask;
+      keys[slot] = keys_[i];
+      ids[slot] = ids_[i];
+    }
+    keys_.swap(keys);
+    ids_.swap(ids);
+    mask_ = mask;
+  }
+
+  std::vector<std::uint64_t> keys_;
+  std::vector<int> ids_;
+  size_t mask_ = 0;
+  size_t size_ = 0;
+};
+
+// Fixed-radius neighbour queries over a point set: points bucketed in cubic
+// cells of the query radius, so a query visits 27 cells.
+class NeighbourGrid {
+ public:
+  NeighbourGrid(const std::vector<Eigen::Vector3d>& points, double radius)
+      : points_(points), inverse_cell_(1.0 / radius), cells_(points.size()) {
+    std::vector<int> cell_of_point(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Array3i c = CellOf(points[i], inverse_cell_);
+      const int next = static_cast<int>(starts_.size());
+      const int id = cells_.FindOrInsert(PackCell(c.x(), c.y(), c.z()), next);
+      if (id == next) starts_.push_back(0);
+      cell_of_point[i] = id;
+      ++starts_[id];
+    }
+    // Counting sort of the points by cell.
+    int offset = 0;
+    for (int& start : starts_) {
+      const int count = start;
+      start = offset;
+      offset += count;
+    }
+    starts_.push_back(offset);
+    order_.resize(points.size());
+    std::vector<int> fill(starts_.begin(), starts_.end() - 1);
+    for (size_t i = 0; i < points.size(); ++i) order_[fill[cell_of_point[i]]++] = static_cast<int>(i);
+  }
+
+  // Calls visit(j) for every point j within `radius` (≤ the grid's radius) of p.
+  template <typename Visit>
+  void ForEachWithin(const Eigen::Vector3d& p, double radius, Visit&& visit) const {
+    const Eigen::Array3i c = CellOf(p, inverse_cell_);
+    const double radius2 = radius * radius;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int id = cells_.Find(PackCell(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (id < 0) continue;
+          for (int k = starts_[id]; k < starts_[id + 1]; ++k) {
+            const int j = order_[k];
+            if ((points_[j] - p).squaredNorm() <= radius2) visit(j);
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d>& points_;
+  double inverse_cell_;
+  CellMap cells_;
+  std::vector<int> starts_;
+  std::vector<int> order_;
+};
+
+class DisjointSets {
+ public:
+  explicit DisjointSets(int n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  int Find(int i) {
+    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
+    return i;
+  }
+  void Join(int a, int b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+// The voxel grid: cell centroids, input points per cell, and the cell of
+// every input point (-1 when cropped away).
+struct VoxelGrid {
+  std::vector<Eigen::Vector3d> centroids;
+  std::vector<int> counts;
+  std::vector<int> cell_of_point;
+};
+
+VoxelGrid Voxelize(const std::vector<Eigen::Vector3d>& points, const std::optional<CropBox>& crop,
+                   double voxel_size) {
+  VoxelGrid grid;
+  grid.cell_of_point.assign(points.size(), -1);
+  CellMap map(points.size() / 8);  // a 5 mm grid holds about 8 Kinect points per cell
+  const double inverse = 1.0 / voxel_size;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d& p = points[i];
+    if (crop && ((p.array() < crop->min_m.array()).any() || (p.array() > crop->max_m.array()).any()))
+      continue;
+    const Eigen::Array3i c = CellOf(p, inverse);
+    const int next = static_cast<int>(grid.counts.size());
+    const int id = map.FindOrInsert(PackCell(c.x(), c.y(), c.z()), next);
+    if (id == next) {
+      grid.centroids.push_back(Eigen::Vector3d::Zero());
+      grid.counts.push_back(0);
+    }
+    grid.centroids[id] += p;
+    ++grid.counts[id];
+    grid.cell_of_point[i] = id;
+  }
+  for (size_t c = 0; c < grid.centroids.size(); ++c) grid.centroids[c] /= grid.counts[c];
+  return grid;
+}
+
+// Least-squares plane through points (smallest principal axis), oriented
+// towards `sensor`.
+std::optional<Plane> FitPlane(const std::vector<Eigen::Vector3d>& points,
+                              const std::vector<int>& indices, const Eigen::Vector3d& sensor) {
+  if (indices.size() < 3) return std::nullopt;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : indices) mean += points[i];
+  mean /= static_cast<double>(indices.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (int i : indices) {
+    const Eigen::Vector3d d = points[i] - mean;
+    covariance += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(covariance);
+  Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  if (normal.dot(sensor - mean) < 0) normal = -normal;
+  return Plane(normal, -normal.dot(mean));
+}
+
+struct PlaneHypothesis {
+  Eigen::Vector3d normal;
+  double offset;
+};
+
+// Seeded RANSAC over the cell centroids: the plane facing the sensor with the
+// most inlier cells (cells measure area, so a near small plane does not win
+// over a far large one). Hand-written rather than pcl::SACSegmentation: that
+// cannot take a seed, and the facing-the-sensor test belongs inside the loop.
+std::optional<PlaneHypothesis> RansacPlane(const std::vector<Eigen::Vector3d>& cells,
+                                           const Eigen::Vector3d& sensor,
+                                           const SegmentationOptions& options) {
+  const int n = static_cast<int>(cells.size());
+  if (n < 3) return std::nullopt;
+  std::mt19937_64 rng(options.seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::vector<int> sample;
+  if (n <= options.table_ransac_sample_size) {
+    sample.resize(n);
+    std::iota(sample.begin(), sample.end(), 0);
+  } else {
+    sample.reserve(options.table_ransac_sample_size);
+    for (int k = 0; k < options.table_ransac_sample_size; ++k) sample.push_back(pick(rng));
+  }
+  const double min_cos_view = std::cos(options.table_max_view_angle_deg * kDegToRad);
+  const double up_norm = options.table_up_hint.norm();
+  const Eigen::Vector3d up = up_norm > 0.0 ? Eigen::Vector3d(options.table_up_hint / up_norm)
+                                           : Eigen::Vector3d::Zero();
+  const double min_cos_up = std::cos(options.table_max_up_angle_deg * kDegToRad);
+  std::optional<PlaneHypothesis> best;
+  int best_score = 0;
+  for (int iteration = 0; iteration < options.table_ransac_iterations; ++iteration) {
+    const Eigen::Vector3d& a = cells[pick(rng)];
+    const Eigen::Vector3d& b = cells[pick(rng)];
+    const Eigen::Vector3d& c = cells[pick(rng)];
+    Eigen::Vector3d normal = (b - a).cross(c - a);
+    const double norm = normal.norm();
+    if (norm < 1e-9) continue;
+    normal /= norm;
+    const Eigen::Vector3d center = (a + b + c) / 3.0;
+    const Eigen::Vector3d to_sensor = sensor - center;
+    const double cos_view = normal.dot(to_sensor) / std::max(to_sensor.norm(), 1e-12);
+    if (std::abs(cos_view) < min_cos_view) continue;
+    if (cos_view < 0) normal = -normal;
+    if (up_norm > 0.0 && normal.dot(up) < min_cos_up) continue;
+    const double offset = -normal.dot(a);
+    int score = 0;
+    for (int i : sample) score += std::abs(normal.dot(cells[i]) + offset) <= options.table_distance_m;
+    if (score > best_score) {
+      best_score = score;
+      best = PlaneHypothesis{normal, offset};
+    }
+  }
+  return best;
+}
+
+// Groups `items` (indices into points) into connected components where two
+// points closer than `gap` are connected; returns a component id per item.
+std::vector<int> Components(const std::vector<Eigen::Vector3d>& points, double gap,
+                            int* num_components) {
+  NeighbourGrid grid(points, gap);
+  DisjointSets sets(static_cast<int>(points.size()));
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    grid.ForEachWithin(points[i], gap, [&](int j) {
+      if (j > i) sets.Join(i, j);
+    });
+  }
+  std::vector<int> root_id(points.size(), -1), component(points.size());
+  int count = 0;
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    const int root = sets.Find(i);
+    if (root_id[root] < 0) root_id[root] = count++;
+    component[i] = root_id[root];
+  }
+  *num_components = count;
+  return component;
+}
+
+// Coarse connected components: points are binned in cubic cells of `cell`
+// and cells touching on a face, edge or corner are connected (so points up
+// to `cell` apart are always joined, points over 2√3·`cell` apart never).
+// Linear in the points; used for the table patch, where exact distances
+// would cost a thousand checks per point.
+std::vector<int> GridComponents(const std::vector<Eigen::Vector3d>& points, double cell,
+                                int* num_components) {
+  const double inverse = 1.0 / cell;
+  CellMap map(points.size());
+  std::vector<Eigen::Array3i> occupied;
+  std::vector<int> cell_of_point(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Array3i c = CellOf(points[i], inverse);
+    const int next = static_cast<int>(occupied.size());
+    const int id = map.FindOrInsert(PackCell(c.x(), c.y(), c.z()), next);
+    if (id == next) occupied.push_back(c);
+    cell_of_point[i] = id;
+  }
+  DisjointSets sets(static_cast<int>(occupied.size()));
+  for (int id = 0; id < static_cast<int>(occupied.size()); ++id) {
+    const Eigen::Array3i& c = occupied[id];
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int other = map.Find(PackCell(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (other > id) sets.Join(id, other);
+        }
+      }
+    }
+  }
+  std::vector<int> root_id(occupied.size(), -1), component(points.size());
+  int count = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int root = sets.Find(cell_of_point[i]);
+    if (root_id[root] < 0) root_id[root] = count++;
+    component[i] = root_id[root];
+  }
+  *num_components = count;
+  return component;
+}
+
+// Local shape of every cell from a PCA of its neighbours within `radius`:
+// the unit normal (towards the sensor; zero with fewer than 3 neighbours)
+// and the concavity depth, how far the cell lies behind the neighbours' mean
+// plane, seen from the sensor (metres; > 0 in a valley such as the seam
+// where two objects touch, < 0 on a ridge, ≈ 0 on a flat or smooth patch).
+struct LocalShape {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double concavity_m = 0.0;
+};
+
+std::vector<LocalShape> EstimateLocalShape(const std::vector<Eigen::Vector3d>& points,
+                                           const NeighbourGrid& grid, double radius,
+                                           const Eigen::Vector3d& sensor) {
+  std::vector<LocalShape> shapes(points.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  for (size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    int count = 0;
+    grid.ForEachWithin(points[i], radius, [&](int j) {
+      const Eigen::Vector3d d = points[j] - points[i];  // centred on i: better conditioned
+      sum += d;
+      outer += d * d.transpose();
+      ++count;
+    });
+    if (count < 3) continue;
+    const Eigen::Vector3d mean = sum / count;
+    solver.computeDirect(outer / count - mean * mean.transpose());
+    Eigen::Vector3d normal = solver.eigenvectors().col(0);
+    if (normal.dot(sensor - points[i]) < 0) normal = -normal;
+    shapes[i].normal = normal;
+    shapes[i].concavity_m = mean.dot(normal);
+  }
+  return shapes;
+}
+
+// LCCP's basic convexity criterion (Stein et al. 2014; thesis eq. 2.2–2.3):
+// the connection i–j is convex when (n_i − n_j)·(x_i − x_j) > 0, and always
+// kept when the normals differ by less than the concavity tolerance.
+bool ConvexOrSmooth(const Eigen::Vector3d& x_i, const Eigen::Vector3d& n_i,
+                    const Eigen::Vector3d& x_j, const Eigen::Vector3d& n_j, double min_cos_smooth) {
+  if (n_i.dot(n_j) >= min_cos_smooth) return true;
+  return (n_i - n_j).dot(x_i - x_j) > 0.0;
+}
+
+// Touching mode. Cells in a valley (concavity over the threshold) are seams:
+// they are left out while the rest is joined through locally convex or
+// smooth connections, then each seam cell joins the component it is nearest
+// to (breadth-first from the components), so a seam is split between the
+// two objects that meet there.
+std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
+                                    const Eigen::Vector3d& sensor,
+                                    const SegmentationOptions& options, int* num_components) {
+  const int n = static_cast<int>(points.size());
+  const NeighbourGrid grid(points, options.normal_radius_m);
+  const std::vector<LocalShape> shapes =
+      EstimateLocalShape(points, grid, options.normal_radius_m, sensor);
+  const double min_cos_smooth = std::cos(options.concavity_tolerance_deg * kDegToRad);
+  std::vector<char> seam(n);
+  for (int i = 0; i < n; ++i) {
+    seam[i] = shapes[i].normal.isZero() || shapes[i].concavity_m > options.concavity_depth_m;
+  }
+  DisjointSets sets(n);
+  for (int i = 0; i < n; ++i) {
+    if (seam[i]) continue;
+    grid.ForEachWithin(points[i], options.adjacency_m, [&](int j) {
+      if (j <= i || seam[j]) return;
+      if (ConvexOrSmooth(points[i], shapes[i].normal, points[j], shapes[j].normal,
+                         min_cos_smooth)) {
+        sets.Join(i, j);
+      }
+    });
+  }
+  std::vector<int> component(n, -1), root_id(n, -1), queue;
+  queue.reserve(n);
+  int count = 0;
+  for (int i = 0; i < n; ++i) {
+    if (seam[i]) continue;
+    const int root = sets.Find(i);
+    if (root_id[root] < 0) root_id[root] = count++;
+    component[i] = root_id[root];
+    queue.push_back(i);
+  }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head];
+    grid.ForEachWithin(points[i], options.adjacency_m, [&](int j) {
+      if (component[j] >= 0) return;
+      component[j] = component[i];
+      queue.push_back(j);
+    });
+  }
+  // Seam cells out of reach of every component form components of their own.
+  for (int i = 0; i < n; ++i) {
+    if (component[i] >= 0) continue;
+    component[i] = count;
+    queue.assign(1, i);
+    for (size_t head = 0; head < queue.size(); ++head) {
+      grid.ForEachWithin(points[queue[head]], options.adjacency_m, [&](int j) {
+        if (component[j] >= 0) return;
+        component[j] = count;
+        queue.push_back(j);
+      });
+    }
+    ++count;
+  }
+  *num_components = count;
+  return component;
+}
+
+}  // namespace
+
+std::string ToString(SegmentationMode mode) {
+  switch (mode) {
+    case SegmentationMode::kEuclidean:
+      return "euclidean";
+    case SegmentationMode::kTouching:
+      return "touching";
+  }
+  return "unknown";
+}
+
+SegmentationMode ParseSegmentationMode(const std::string& name) {
+  if (name == "euclidean") return SegmentationMode::kEuclidean;
+  if (name == "touching") return SegmentationMode::kTouching;
+  throw std::invalid_argument("ParseSegmentationMode(): unknown mode '" + name +
+                              "'; use 'euclidean' or 'touching'.");
+}
+
+std::string ToString(SegmentationStatus status) {
+  switch (status) {
+    case SegmentationStatus::kOk:
+      return "ok";
+    case SegmentationStatus::kNoTable:
+      return "no_table";
+  }
+  return "unknown";
+}
+
+void SegmentationOptions::Validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    throw std::invalid_argument("SegmentationOptions: " + field + " = " + std::to_string(value) +
+                                "; it must be " + rule + ".");
+  };
+  auto positive = [&](const char* field, double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) fail(field, value, "positive and finite");
+  };
+  positive("voxel_size_m", voxel_size_m);
+  positive("table_distance_m", table_distance_m);
+  positive("table_patch_gap_m", table_patch_gap_m);
+  positive("cluster_tolerance_m", cluster_tolerance_m);
+  positive("normal_radius_m", normal_radius_m);
+  positive("adjacency_m", adjacency_m);
+  if (!(concavity_depth_m >= 0.0) || !std::isfinite(concavity_depth_m))
+    fail("concavity_depth_m", concavity_depth_m, ">= 0 and finite");
+  if (table_ransac_iterations < 1) fail("table_ransac_iterations", table_ransac_iterations, ">= 1");
+  if (table_ransac_sample_size < 3)
+    fail("table_ransac_sample_size", table_ransac_sample_size, ">= 3");
+  if (!(table_max_view_angle_deg > 0.0 && table_max_view_angle_deg <= 90.0))
+    fail("table_max_view_angle_deg", table_max_view_angle_deg, "in (0, 90]");
+  if (!table_up_hint.allFinite()) {
+    throw std::invalid_argument(
+        "SegmentationOptions: table_up_hint is not finite; pass a direction or zero to disable.");
+  }
+  if (!(table_max_up_angle_deg > 0.0 && table_max_up_angle_deg <= 180.0))
+    fail("table_max_up_angle_deg", table_max_up_angle_deg, "in (0, 180]");
+  if (!(object_min_height_m >= 0.0) || !std::isfinite(object_min_height_m))
+    fail("object_min_height_m", object_min_height_m, ">= 0 and finite");
+  if (!(object_max_height_m > object_min_height_m))
+    fail("object_max_height_m", object_max_height_m, "greater than object_min_height_m");
+  if (!(object_min_top_m >= object_min_height_m) || !std::isfinite(object_min_top_m))
+    fail("object_min_top_m", object_min_top_m, "at least object_min_height_m and finite");
+  if (min_object_points < 1) fail("min_object_points", min_object_points, ">= 1");
+  if (!(concavity_tolerance_deg >= 0.0 && concavity_tolerance_deg < 90.0))
+    fail("concavity_tolerance_deg", concavity_tolerance_deg, "in [0, 90)");
+  if (adjacency_m > normal_radius_m) fail("adjacency_m", adjacency_m, "at most normal_radius_m");
+  if (crop_box && !(crop_box->min_m.array() < crop_box->max_m.array()).all()) {
+    throw std::invalid_argument(
+        "SegmentationOptions: crop_box min must be below max on every axis; swap the corners.");
+  }
+}
+
+Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
+                          const Eigen::Vector3d& sensor_origin,
+                          const SegmentationOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  options.Validate();
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) {
+      throw std::invalid_argument("SegmentScene(): point " + std::to_string(i) +
+                                  " is not finite; drop NaN/Inf points first (ReadPointCloud "
+                                  "does).");
+    }
+  }
+  Segmentation result;
+  result.labels.assign(points.size(), kBackgroundLabel);
+  auto finish = [&]() {
+    result.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
+    return result;
+  };
+
+  const VoxelGrid voxels = Voxelize(points, options.crop_box, options.voxel_size_m);
+  const std::vector<Eigen::Vector3d>& cells = voxels.centroids;
+
+  // Table: RANSAC, least-squares refit on the inliers, largest connected
+  // patch, refit on the patch.
+  const std::optional<PlaneHypothesis> hypothesis = RansacPlane(cells, sensor_origin, options);
+  if (!hypothesis) {
+    result.status = SegmentationStatus::kNoTable;
+    result.message = "no plane facing the sensor was found";
+    return finish();
+  }
+  auto inliers_of = [&](const Eigen::Vector3d& normal, double offset) {
+    std::vector<int> inliers;
+    for (int c = 0; c < static_cast<int>(cells.size()); ++c) {
+      if (std::abs(normal.dot(cells[c]) + offset) <= options.table_distance_m) inliers.push_back(c);
+    }
+    return inliers;
+  };
+  std::vector<int> inliers = inliers_of(hypothesis->normal, hypothesis->offset);
+  std::optional<Plane> plane = FitPlane(cells, inliers, sensor_origin);
+  if (plane) inliers = inliers_of(plane->normal(), plane->offset());
+  std::vector<Eigen::Vector3d> inlier_points;
+  inlier_points.reserve(inliers.size());
+  for (int c : inliers) inlier_points.push_back(cells[c]);
+  int num_patches = 0;
+  const std::vector<int> patch_of =
+      GridComponents(inlier_points, options.table_patch_gap_m, &num_patches);
+  std::vector<int> patch_size(num_patches, 0);
+  for (size_t k = 0; k < inliers.size(); ++k) patch_size[patch_of[k]] += voxels.counts[inliers[k]];
+  const int largest = static_cast<int>(
+      std::max_element(patch_size.begin(), patch_size.end()) - patch_size.begin());
+  std::vector<int> patch;
+  for (size_t k = 0; k < inliers.size(); ++k) {
+    if (patch_of[k] == largest) patch.push_back(inliers[k]);
+  }
+  plane = FitPlane(cells, patch, sensor_origin);
+  if (!plane || patch.size() < 3) {
+    result.status = SegmentationStatus::kNoTable;
+    result.message = "the plane found has fewer than 3 cells";
+    return finish();
+  }
+
+  // Hull of the patch in plane coordinates (u, v).
+  const Eigen::Vector3d n = plane->normal();
+  const Eigen::Vector3d u =
+      n.cross(std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
+          .normalized();
+  const Eigen::Vector3d v = n.cross(u);
+  auto to_2d = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(u.dot(p), v.dot(p)); };
+  std::vector<Eigen::Vector2d> patch_2d;
+  patch_2d.reserve(patch.size());
+  for (int c : patch) patch_2d.push_back(to_2d(cells[c]));
+  const std::vector<Eigen::Vector2d> hull = ConvexHull2d(std::move(patch_2d));
+  TableEstimate table{*plane, {}, 0};
+  const Eigen::Vector3d on_plane = -plane->offset() * n;
+  for (const Eigen::Vector2d& q : hull) table.hull_m.push_back(on_plane + q.x() * u + q.y() * v);
+
+  // Cells inside the hull prism: table cells and object cells.
+  std::vector<char> inside(cells.size(), 0);
+  std::vector<int> object_cells;
+  for (int c = 0; c < static_cast<int>(cells.size()); ++c) {
+    if (!ConvexPolygonContains(hull, to_2d(cells[c]))) continue;
+    inside[c] = 1;
+    const double height = plane->SignedDistance(cells[c]);
+    if (height > options.object_min_height_m && height <= options.object_max_height_m) {
+      object_cells.push_back(c);
+    }
+  }
+
+  // Objects: components of the object cells.
+  std::vector<Eigen::Vector3d> object_points;
+  object_points.reserve(object_cells.size());
+  for (int c : object_cells) object_points.push_back(cells[c]);
+  int num_components = 0;
+  std::vector<int> component_of;
+  if (options.mode == SegmentationMode::kEuclidean) {
+    component_of = Components(object_points, options.cluster_tolerance_m, &num_components);
+  } else {
+    component_of = TouchingComponents(object_points, sensor_origin, options, &num_components);
+  }
+
+  // Input-point counts decide which components are objects, and their order.
+  std::vector<int> component_points(num_components, 0);
+  std::vector<double> component_top(num_components, 0.0);
+  for (size_t k = 0; k < object_cells.size(); ++k) {
+    component_points[component_of[k]] += voxels.counts[object_cells[k]];
+    component_top[component_of[k]] =
+        std::max(component_top[component_of[k]], plane->SignedDistance(object_points[k]));
+  }
+  std::vector<int> order;
+  for (int k = 0; k < num_components; ++k) {
+    if (component_points[k] >= options.min_object_points &&
+        component_top[k] >= options.object_min_top_m) {
+      order.push_back(k);
+    }
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return component_points[a] > component_points[b]; });
+  std::vector<int> object_of_component(num_components, -1);
+  for (size_t rank = 0; rank < order.size(); ++rank) {
+    object_of_component[order[rank]] = static_cast<int>(rank);
+  }
+  std::vector<int> object_of_cell(cells.size(), -1);
+  result.objects.resize(order.size());
+  for (size_t k = 0; k < object_cells.size(); ++k) {
+    const int object = object_of_component[component_of[k]];
+    if (object < 0) continue;
+    object_of_cell[object_cells[k]] = object;
+    result.objects[object].cell_points.push_back(object_points[k]);
+  }
+
+  // Per-point labels.
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int c = voxels.cell_of_point[i];
+    if (c < 0 || !inside[c]) continue;
+    const double height = plane->SignedDistance(points[i]);
+    const int object = object_of_cell[c];
+    if (object >= 0 && height > 0.0) {
+      result.labels[i] = kFirstObjectLabel + static_cast<std::uint32_t>(object);
+      result.objects[object].point_indices.push_back(static_cast<int>(i));
+      result.objects[object].bounds.extend(points[i]);
+    } else if (std::abs(height) <= options.table_distance_m) {
+      result.labels[i] = kTableLabel;
+      ++table.num_points;
+    }
+  }
+  result.table = std::move(table);
+  return finish();
+}
+
+std::vector<std::uint32_t> LabelsPerFilePoint(const std::vector<std::uint32_t>& labels,
+                                              const std::vector<int>& source_indices,
+                                              int num_file_points) {
+  if (labels.size() != source_indices.size()) {
+    throw std::invalid_argument("LabelsPerFilePoint(): " + std::to_string(labels.size()) +
+                                " labels for " + std::to_string(source_indices.size()) +
+                                " points; pass one label per point.");
+  }
+  std::vector<std::uint32_t> file_labels(std::max(num_file_points, 0), kBackgroundLabel);
+  for (size_t i = 0; i < labels.size(); ++i) {
+    const int index = source_indices[i];
+    if (index < 0 || index >= num_file_points) {
+      throw std::invalid_argument("LabelsPerFilePoint(): source index " + std::to_string(index) +
+                                  " is outside the file's " + std::to_string(num_file_points) +
+                                  " points.");
+    }
+    file_labels[index] = labels[i];
+  }
+  return file_labels;
+}
+
+}  // namespace sqgrasp

@@ -1,0 +1,252 @@
+#include "sqgrasp/perception/segmentation.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <stdexcept>
+
+#include "sqgrasp/perception/cloud_io.h"
+#include "sqgrasp/synthetic/view.h"
+
+namespace sqgrasp {
+namespace {
+
+using Eigen::Vector3d;
+
+// A superquadric standing upright on the table z = 0 at (x, y).
+Superquadric Upright(double x, double y, const Vector3d& semi_axes, double e1, double e2,
+                     double yaw = 0.0) {
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
+  X_WO.translation() = Vector3d(x, y, semi_axes.z());
+  return Superquadric(semi_axes, e1, e2, X_WO);
+}
+
+SyntheticView Render(const std::vector<Superquadric>& objects, double noise_m, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  // Camera 0.7 m from the scene centre at 45° elevation, looking at it.
+  const Vector3d eye(-0.5, 0.0, 0.5);
+  const Vector3d forward = (Vector3d(0, 0, 0.05) - eye).normalized();
+  const Vector3d right = forward.cross(Vector3d::UnitZ()).normalized();
+  const Vector3d down = forward.cross(right);
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear().col(0) = right;
+  X_WC.linear().col(1) = down;
+  X_WC.linear().col(2) = forward;
+  X_WC.translation() = eye;
+  ViewOptions view;
+  view.target_points = 6000 * static_cast<int>(objects.size());
+  view.depth_noise_m = noise_m;
+  view.include_table_points = true;
+  view.table_margin_m = 0.15;
+  return RenderView(objects, X_WC, view, rng);
+}
+
+// Point IoU of each ground-truth object with the segment that overlaps it most.
+std::vector<double> BestIoUs(const SyntheticView& view, const Segmentation& segmentation) {
+  std::vector<double> best(view.objects_C.size(), 0.0);
+  for (size_t object = 0; object < view.objects_C.size(); ++object) {
+    std::map<std::uint32_t, int> overlap;
+    int truth = 0;
+    for (size_t i = 0; i < view.labels.size(); ++i) {
+      if (view.labels[i] != static_cast<int>(object)) continue;
+      ++truth;
+      if (segmentation.labels[i] >= kFirstObjectLabel) ++overlap[segmentation.labels[i]];
+    }
+    for (const auto& [label, shared] : overlap) {
+      const int predicted = static_cast<int>(
+          segmentation.objects[label - kFirstObjectLabel].point_indices.size());
+      best[object] = std::max(best[object], shared / double(truth + predicted - shared));
+    }
+  }
+  return best;
+}
+
+TEST(SegmentScene, FindsTableAndSeparatedObjectsInBothModes) {
+  const std::vector<Superquadric> objects = {
+      Upright(0.0, -0.15, Vector3d(0.04, 0.03, 0.05), 0.2, 0.2, 0.3),
+      Upright(0.0, 0.0, Vector3d(0.035, 0.035, 0.07), 0.2, 1.0),
+      Upright(0.05, 0.15, Vector3d(0.05, 0.04, 0.04), 1.0, 1.0)};
+  const SyntheticView view = Render(objects, 0.001, 1);
+  for (SegmentationMode mode : {SegmentationMode::kEuclidean, SegmentationMode::kTouching}) {
+    SCOPED_TRACE(ToString(mode));
+    SegmentationOptions options;
+    options.mode = mode;
+    const Segmentation segmentation = SegmentScene(view.points_C, Vector3d::Zero(), options);
+    ASSERT_EQ(segmentation.status, SegmentationStatus::kOk) << segmentation.message;
+    ASSERT_TRUE(segmentation.table.has_value());
+    EXPECT_GT(segmentation.table->plane.normal().dot(view.table_C.normal()), 0.999);
+    EXPECT_NEAR(segmentation.table->plane.offset(), view.table_C.offset(), 0.003);
+    EXPECT_GE(segmentation.table->hull_m.size(), 3u);
+    ASSERT_EQ(segmentation.objects.size(), objects.size());
+    for (double iou : BestIoUs(view, segmentation)) EXPECT_GT(iou, 0.9);
+    // Objects come by decreasing size, labels match their order.
+    for (size_t k = 1; k < segmentation.objects.size(); ++k) {
+      EXPECT_GE(segmentation.objects[k - 1].point_indices.size(),
+                segmentation.objects[k].point_indices.size());
+    }
+    for (size_t k = 0; k < segmentation.objects.size(); ++k) {
+      for (int i : segmentation.objects[k].point_indices) {
+        ASSERT_EQ(segmentation.labels[i], kFirstObjectLabel + k);
+        ASSERT_TRUE(segmentation.objects[k].bounds.contains(view.points_C[i]));
+      }
+    }
+    // Table points are labelled table.
+    int table_points = 0, table_labelled = 0;
+    for (size_t i = 0; i < view.labels.size(); ++i) {
+      if (view.labels[i] != -1) continue;
+      ++table_points;
+      table_labelled += segmentation.labels[i] == kTableLabel;
+    }
+    EXPECT_GT(table_labelled, 0.9 * table_points);
+  }
+}
+
+TEST(SegmentScene, TouchingModeSplitsTouchingCylindersEuclideanDoesNot) {
+  // Two cylinders of different heights side by side, touching along a line:
+  // a concave seam. (Flat tops at the same height would join through the
+  // coplanar tops near the contact: a documented limit of the method.)
+  const std::vector<Superquadric> objects = {
+      Upright(0.0, -0.035, Vector3d(0.035, 0.035, 0.06), 0.1, 1.0),
+      Upright(0.0, 0.035, Vector3d(0.035, 0.035, 0.045), 0.1, 1.0)};
+  const SyntheticView view = Render(objects, 0.001, 2);
+  SegmentationOptions options;
+  options.mode = SegmentationMode::kEuclidean;
+  EXPECT_EQ(SegmentScene(view.points_C, Vector3d::Zero(), options).objects.size(), 1u);
+  options.mode = SegmentationMode::kTouching;
+  const Segmentation touching = SegmentScene(view.points_C, Vector3d::Zero(), options);
+  ASSERT_EQ(touching.objects.size(), 2u);
+  for (double iou : BestIoUs(view, touching)) EXPECT_GT(iou, 0.85);
+}
+
+TEST(SegmentScene, TouchingModeSplitsStackedBoxes) {
+  // A small box standing on a large one: concave where they meet.
+  Superquadric bottom = Upright(0.0, 0.0, Vector3d(0.06, 0.05, 0.04), 0.1, 0.1, 0.4);
+  Eigen::Isometry3d X_WO = bottom.X_WO();
+  X_WO.translation().z() = 0.08 + 0.03;
+  const Superquadric top(Vector3d(0.04, 0.03, 0.03), 0.1, 0.1, X_WO);
+  const SyntheticView view = Render({bottom, top}, 0.001, 3);
+  SegmentationOptions options;
+  options.mode = SegmentationMode::kTouching;
+  const Segmentation segmentation = SegmentScene(view.points_C, Vector3d::Zero(), options);
+  ASSERT_EQ(segmentation.objects.size(), 2u);
+  for (double iou : BestIoUs(view, segmentation)) EXPECT_GT(iou, 0.85);
+}
+
+TEST(SegmentScene, IsDeterministicAndSeedChangesOnlyTheSamples) {
+  const SyntheticView view =
+      Render({Upright(0.0, 0.0, Vector3d(0.04, 0.04, 0.06), 0.5, 1.0)}, 0.002, 4);
+  SegmentationOptions options;
+  const Segmentation a = SegmentScene(view.points_C, Vector3d::Zero(), options);
+  const Segmentation b = SegmentScene(view.points_C, Vector3d::Zero(), options);
+  EXPECT_EQ(a.labels, b.labels);
+  ASSERT_TRUE(a.table && b.table);
+  EXPECT_EQ(a.table->plane.offset(), b.table->plane.offset());
+  options.seed = 99;
+  const Segmentation c = SegmentScene(view.points_C, Vector3d::Zero(), options);
+  ASSERT_EQ(c.objects.size(), 1u);
+  EXPECT_NEAR(c.table->plane.offset(), a.table->plane.offset(), 1e-3);
+}
+
+TEST(SegmentScene, DropsObjectsUnderMinimumPointsAndHonoursCropBox) {
+  const std::vector<Superquadric> objects = {
+      Upright(0.0, -0.18, Vector3d(0.04, 0.04, 0.06), 0.3, 0.3),
+      Upright(0.0, 0.18, Vector3d(0.03, 0.03, 0.04), 0.3, 0.3)};
+  const SyntheticView view = Render(objects, 0.0, 5);
+  SegmentationOptions options;
+  const Segmentation all = SegmentScene(view.points_C, Vector3d::Zero(), options);
+  ASSERT_EQ(all.objects.size(), 2u);
+  const int smaller = static_cast<int>(all.objects[1].point_indices.size());
+  options.min_object_points = smaller + 1;
+  EXPECT_EQ(SegmentScene(view.points_C, Vector3d::Zero(), options).objects.size(), 1u);
+
+  // A crop box around the first object's bounds, grown to keep the table
+  // around it, keeps one object; cropped points are background.
+  options = SegmentationOptions();
+  const Eigen::AlignedBox3d keep = all.objects[0].bounds;
+  options.crop_box =
+      CropBox{keep.min() - Vector3d::Constant(0.08), keep.max() + Vector3d::Constant(0.08)};
+  const Segmentation cropped = SegmentScene(view.points_C, Vector3d::Zero(), options);
+  ASSERT_EQ(cropped.objects.size(), 1u);
+  for (size_t i = 0; i < view.points_C.size(); ++i) {
+    const Vector3d& p = view.points_C[i];
+    const bool outside = (p.array() < options.crop_box->min_m.array()).any() ||
+                         (p.array() > options.crop_box->max_m.array()).any();
+    if (outside) {
+      ASSERT_EQ(cropped.labels[i], kBackgroundLabel);
+    }
+  }
+}
+
+TEST(SegmentScene, NoTableWhenNoPlaneFacesTheSensor) {
+  // A plane seen edge-on: every point on the line of sight's plane.
+  std::vector<Vector3d> points;
+  for (int i = 0; i < 50; ++i) {
+    for (int j = 0; j < 50; ++j) points.emplace_back(0.0, 0.01 * i - 0.25, 0.5 + 0.01 * j);
+  }
+  const Segmentation segmentation = SegmentScene(points, Vector3d::Zero(), {});
+  EXPECT_EQ(segmentation.status, SegmentationStatus::kNoTable);
+  EXPECT_FALSE(segmentation.table.has_value());
+  EXPECT_TRUE(segmentation.objects.empty());
+  EXPECT_EQ(segmentation.labels, std::vector<std::uint32_t>(points.size(), kBackgroundLabel));
+  EXPECT_EQ(SegmentScene({}, Vector3d::Zero(), {}).status, SegmentationStatus::kNoTable);
+}
+
+TEST(SegmentScene, RejectsBadOptionsAndPointsWithClearMessages) {
+  SegmentationOptions options;
+  options.voxel_size_m = 0.0;
+  try {
+    SegmentScene({Vector3d::Zero()}, Vector3d::Zero(), options);
+    FAIL() << "expected invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("voxel_size_m"), std::string::npos) << e.what();
+  }
+  options = SegmentationOptions();
+  options.adjacency_m = 2 * options.normal_radius_m;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  options = SegmentationOptions();
+  options.crop_box = CropBox{Vector3d::Constant(1.0), Vector3d::Zero()};
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  EXPECT_THROW(SegmentScene({Vector3d(0, 0, NAN)}, Vector3d::Zero(), {}), std::invalid_argument);
+  EXPECT_THROW(ParseSegmentationMode("lccp"), std::invalid_argument);
+  EXPECT_EQ(ParseSegmentationMode("touching"), SegmentationMode::kTouching);
+}
+
+// Real scan (../shared/data/scans): a shrink-wrapped six-pack of transparent
+// bottles, about 1.2 m away. Depth exists only on parts of the three front
+// bottles, so neither mode finds six bottles (docs/perception.md); the
+// touching mode must at least cut it where Euclidean clustering cannot.
+TEST(SegmentScene, SixPackTouchingModeCutsWhatEuclideanKeepsWhole) {
+  const std::string path =
+      std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/region_growing_rgb_tutorial.pcd";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+  const LoadedCloud cloud = ReadPointCloud(path);
+  SegmentationOptions options;
+  // The tabletop workspace: the room behind the table is cut away.
+  options.crop_box = CropBox{Vector3d(-1.0, -1.0, 0.0), Vector3d(1.0, 1.0, 1.4)};
+  options.mode = SegmentationMode::kEuclidean;
+  const Segmentation euclidean = SegmentScene(cloud.points, cloud.sensor_origin, options);
+  options.mode = SegmentationMode::kTouching;
+  const Segmentation touching = SegmentScene(cloud.points, cloud.sensor_origin, options);
+  ASSERT_TRUE(euclidean.table && touching.table);
+  EXPECT_LT(touching.table->plane.normal().y(), -0.5);  // the table faces up (-y)
+  EXPECT_EQ(euclidean.objects.size(), 1u);
+  EXPECT_GE(touching.objects.size(), 2u);
+  // The pieces cover what the single Euclidean segment covers.
+  size_t covered = 0;
+  for (const SceneObject& object : touching.objects) covered += object.point_indices.size();
+  EXPECT_GT(covered, 0.9 * euclidean.objects[0].point_indices.size());
+}
+
+TEST(LabelsPerFilePoint, SpreadsLabelsAndChecksIndices) {
+  EXPECT_EQ(LabelsPerFilePoint({2, 1}, {3, 0}, 5), (std::vector<std::uint32_t>{1, 0, 0, 2, 0}));
+  EXPECT_THROW(LabelsPerFilePoint({2}, {0, 1}, 5), std::invalid_argument);
+  EXPECT_THROW(LabelsPerFilePoint({2}, {5}, 5), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sqgrasp

@@ -1,0 +1,8 @@
+sqgrasp_module(pipeline
+  SOURCES scene.cc
+  DEPS sqgrasp::perception sqgrasp::fitting
+  PRIVATE_DEPS TBB::tbb)
+
+sqgrasp_test(pipeline_test
+  SOURCES scene_test.cc
+  DEPS sqgrasp::pipeline sqgrasp::perception sqgrasp::synthetic sqgrasp::geometry)

@@ -1,0 +1,97 @@
+#include "sqgrasp/pipeline/scene.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <stdexcept>
+
+namespace sqgrasp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+}  // namespace
+
+void SceneOptions::Validate() const {
+  segmentation.Validate();
+  if (const std::string problem = fit.Validate(); !problem.empty()) {
+    throw std::invalid_argument("SceneOptions: fit: " + problem);
+  }
+  if (num_threads < 0) {
+    throw std::invalid_argument("SceneOptions: num_threads = " + std::to_string(num_threads) +
+                                "; it must be >= 0 (0: all cores).");
+  }
+  if (max_fit_points < 10) {
+    throw std::invalid_argument("SceneOptions: max_fit_points = " +
+                                std::to_string(max_fit_points) + "; it must be >= 10.");
+  }
+  if (min_cells_for_fit < 0) {
+    throw std::invalid_argument("SceneOptions: min_cells_for_fit = " +
+                                std::to_string(min_cells_for_fit) + "; it must be >= 0.");
+  }
+}
+
+SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
+                     const Eigen::Vector3d& sensor_origin, const SceneOptions& options) {
+  options.Validate();
+  const Clock::time_point start = Clock::now();
+  SceneResult result;
+  result.segmentation = SegmentScene(points, sensor_origin, options.segmentation);
+  const Clock::time_point segmented = Clock::now();
+
+  const std::vector<SceneObject>& objects = result.segmentation.objects;
+  result.objects.resize(objects.size());
+  FitOptions fit_options = options.fit;
+  fit_options.sensor_origin = sensor_origin;
+  if (result.segmentation.table) fit_options.table = result.segmentation.table->plane;
+
+  auto fit_one = [&](size_t k) {
+    const SceneObject& object = objects[k];
+    SceneObjectFit& out = result.objects[k];
+    out.label = kFirstObjectLabel + static_cast<std::uint32_t>(k);
+    out.num_points = static_cast<int>(object.point_indices.size());
+    // Cell centroids: an even density and ~1,000 points, the size the fitter
+    // is tuned for; tiny objects keep all their points.
+    std::vector<Eigen::Vector3d> fit_points;
+    const int num_cells = static_cast<int>(object.cell_points.size());
+    if (num_cells > options.max_fit_points) {
+      fit_points.reserve(options.max_fit_points);
+      const double stride = static_cast<double>(num_cells) / options.max_fit_points;
+      for (int j = 0; j < options.max_fit_points; ++j) {
+        fit_points.push_back(object.cell_points[static_cast<size_t>(j * stride)]);
+      }
+    } else if (num_cells >= options.min_cells_for_fit) {
+      fit_points = object.cell_points;
+    } else {
+      fit_points.reserve(object.point_indices.size());
+      for (int i : object.point_indices) fit_points.push_back(points[i]);
+    }
+    try {
+      out.fit = FitSuperquadric(fit_points, fit_options);
+      out.fitted = true;
+    } catch (const std::invalid_argument& e) {
+      out.error = e.what();
+    }
+  };
+  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads
+                                                : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, objects.size(), 1),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                        for (size_t k = range.begin(); k != range.end(); ++k) fit_one(k);
+                      });
+  });
+  const Clock::time_point fitted = Clock::now();
+  result.perception_ms = MillisecondsBetween(start, segmented);
+  result.fitting_ms = MillisecondsBetween(segmented, fitted);
+  result.total_ms = MillisecondsBetween(start, fitted);
+  return result;
+}
+
+}  // namespace sqgrasp

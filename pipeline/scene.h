@@ -1,0 +1,62 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "sqgrasp/fitting/fit.h"
+#include "sqgrasp/perception/segmentation.h"
+
+namespace sqgrasp {
+
+/// Options of the scene pipeline: segmentation, then one fit per object.
+struct SceneOptions {
+  SegmentationOptions segmentation;
+  /// Used for every object; `table` and `sensor_origin` are filled in from
+  /// the detected table and the sensor origin.
+  FitOptions fit;
+  /// Objects are fitted in parallel on this many threads (0: all cores).
+  int num_threads = 0;
+  /// Objects with fewer voxel-grid cells than this are fitted on their
+  /// full-resolution points instead of the cell centroids.
+  int min_cells_for_fit = 50;
+  /// Larger objects are fitted on this many of their cell centroids (an even
+  /// stride through them): the fitter's accuracy is measured at about 1,500
+  /// points, and its refinement costs about 2 µs per point.
+  int max_fit_points = 1500;
+
+  /// @throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+};
+
+/// One segmented object and its superquadric.
+struct SceneObjectFit {
+  /// Its label in Segmentation::labels (2, 3, ...).
+  std::uint32_t label = 0;
+  /// Input points of the object (full resolution).
+  int num_points = 0;
+  /// Whether `fit` holds a result; when false `error` says why (e.g. a
+  /// degenerate, collinear object) and the object has no model.
+  bool fitted = false;
+  FitResult fit{Superquadric(Eigen::Vector3d::Constant(0.01), 1.0, 1.0), {}};
+  std::string error;
+};
+
+struct SceneResult {
+  Segmentation segmentation;
+  /// One per segmented object, in the segmentation's order.
+  std::vector<SceneObjectFit> objects;
+  /// Wall times, milliseconds: segmentation, all fits (parallel), both.
+  double perception_ms = 0.0;
+  double fitting_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+/// Segments the scene and fits every object with the detected table as the
+/// support plane (table-aligned pose, rest-on-table constraint, mirroring),
+/// the objects in parallel. A scene without a table gives no objects.
+/// @throws std::invalid_argument for invalid options or non-finite points.
+SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
+                     const Eigen::Vector3d& sensor_origin, const SceneOptions& options = {});
+
+}  // namespace sqgrasp
