@@ -117,8 +117,8 @@ Json ObjectJson(int id, int num_points, const FitResult& fit) {
   return json;
 }
 
-Json ResultDocument(const std::optional<Plane>& table, const Json& objects,
-                    const TimingMs& timing, const std::vector<Eigen::Vector3d>& hull) {
+Json ResultDocument(const std::optional<Plane>& table, const Json& objects, const TimingMs& timing,
+                    const std::vector<Eigen::Vector3d>& hull) {
   Json document;
   document["schema"] = kSchema;
   document["frame"] = "camera";

@@ -305,9 +305,7 @@ TEST_F(CliTest, SegmentRejectsBadModeAndCrop) {
 }
 
 // A real Kinect scene: one mug on a table (../shared/data/scans/table_mug.pcd).
-std::string TableMugScan() {
-  return std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/table_mug.pcd";
-}
+std::string TableMugScan() { return std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/table_mug.pcd"; }
 
 TEST_F(CliTest, SegmentWritesJsonAndLabelledCloud) {
   const std::string scan = TableMugScan();
@@ -424,9 +422,8 @@ TEST_F(CliTest, FitHelpMentionsEveryOption) {
   EXPECT_EQ(run.exit_code, 0);
   for (const char* word :
        {"INPUT", "--object-only", "--table", "NX NY NZ D", "--segmentation", "--crop",
-        "--intrinsics", "--mirror", "none|bbox|estimated",
-        "--mode", "shape|full", "--residual", "radial|solina", "--viewpoint", "-o", "--output",
-        "--help", "Exit codes"}) {
+        "--intrinsics", "--mirror", "none|bbox|estimated", "--mode", "shape|full", "--residual",
+        "radial|solina", "--viewpoint", "-o", "--output", "--help", "Exit codes"}) {
     EXPECT_THAT(run.out, HasSubstr(word));
   }
 }

@@ -2,6 +2,8 @@
 // stdout as JSON and nothing else; logs go to stderr. Exit codes: 0 success,
 // 2 bad input or usage, 1 unexpected internal failure (DESIGN.md §2).
 
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -11,7 +13,6 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <malloc.h>
 #include <iostream>
 #include <optional>
 #include <random>
@@ -232,10 +233,10 @@ int RunSegment(const SegmentArgs& args) {
   document["timing_ms"] = {{"perception", perception_ms}, {"total", MillisecondsSince(loaded)}};
 
   if (!args.labels_out.empty()) {
-    WriteLabelledCloud(args.input,
-                       LabelsPerFilePoint(segmentation.labels, cloud.source_indices,
-                                          cloud.num_file_points),
-                       args.labels_out);
+    WriteLabelledCloud(
+        args.input,
+        LabelsPerFilePoint(segmentation.labels, cloud.source_indices, cloud.num_file_points),
+        args.labels_out);
   }
   EmitDocument(document, args.output);
   std::fprintf(stderr, "sqgrasp segment: %zu objects (%s mode) in %.1f ms%s%s\n",

@@ -123,7 +123,8 @@ class NeighbourGrid {
     starts_.push_back(offset);
     order_.resize(points.size());
     std::vector<int> fill(starts_.begin(), starts_.end() - 1);
-    for (size_t i = 0; i < points.size(); ++i) order_[fill[cell_of_point[i]]++] = static_cast<int>(i);
+    for (size_t i = 0; i < points.size(); ++i)
+      order_[fill[cell_of_point[i]]++] = static_cast<int>(i);
   }
 
   // Calls visit(j) for every point j within `radius` (≤ the grid's radius) of p.
@@ -186,7 +187,8 @@ VoxelGrid Voxelize(const std::vector<Eigen::Vector3d>& points, const std::option
   const double inverse = 1.0 / voxel_size;
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d& p = points[i];
-    if (crop && ((p.array() < crop->min_m.array()).any() || (p.array() > crop->max_m.array()).any()))
+    if (crop &&
+        ((p.array() < crop->min_m.array()).any() || (p.array() > crop->max_m.array()).any()))
       continue;
     const Eigen::Array3i c = CellOf(p, inverse);
     const int next = static_cast<int>(grid.counts.size());
@@ -249,8 +251,8 @@ std::optional<PlaneHypothesis> RansacPlane(const std::vector<Eigen::Vector3d>& c
   }
   const double min_cos_view = std::cos(options.table_max_view_angle_deg * kDegToRad);
   const double up_norm = options.table_up_hint.norm();
-  const Eigen::Vector3d up = up_norm > 0.0 ? Eigen::Vector3d(options.table_up_hint / up_norm)
-                                           : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d up =
+      up_norm > 0.0 ? Eigen::Vector3d(options.table_up_hint / up_norm) : Eigen::Vector3d::Zero();
   const double min_cos_up = std::cos(options.table_max_up_angle_deg * kDegToRad);
   std::optional<PlaneHypothesis> best;
   int best_score = 0;
@@ -270,7 +272,8 @@ std::optional<PlaneHypothesis> RansacPlane(const std::vector<Eigen::Vector3d>& c
     if (up_norm > 0.0 && normal.dot(up) < min_cos_up) continue;
     const double offset = -normal.dot(a);
     int score = 0;
-    for (int i : sample) score += std::abs(normal.dot(cells[i]) + offset) <= options.table_distance_m;
+    for (int i : sample)
+      score += std::abs(normal.dot(cells[i]) + offset) <= options.table_distance_m;
     if (score > best_score) {
       best_score = score;
       best = PlaneHypothesis{normal, offset};
@@ -539,8 +542,7 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
   result.labels.assign(points.size(), kBackgroundLabel);
   auto finish = [&]() {
     result.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count();
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return result;
   };
 
@@ -573,8 +575,8 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
       GridComponents(inlier_points, options.table_patch_gap_m, &num_patches);
   std::vector<int> patch_size(num_patches, 0);
   for (size_t k = 0; k < inliers.size(); ++k) patch_size[patch_of[k]] += voxels.counts[inliers[k]];
-  const int largest = static_cast<int>(
-      std::max_element(patch_size.begin(), patch_size.end()) - patch_size.begin());
+  const int largest =
+      static_cast<int>(std::max_element(patch_size.begin(), patch_size.end()) - patch_size.begin());
   std::vector<int> patch;
   for (size_t k = 0; k < inliers.size(); ++k) {
     if (patch_of[k] == largest) patch.push_back(inliers[k]);

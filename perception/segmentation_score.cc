@@ -60,7 +60,8 @@ SegmentScore ScoreSegmentation(const std::vector<std::uint32_t>& truth,
     for (auto it = overlap.lower_bound({label, 0}); it != overlap.end() && it->first.first == label;
          ++it) {
       const int shared = it->second;
-      const double iou = static_cast<double>(shared) / (size + truth_size[it->first.second] - shared);
+      const double iou =
+          static_cast<double>(shared) / (size + truth_size[it->first.second] - shared);
       if (iou > best_iou) {
         best_iou = iou;
         best_truth = it->first.second;

@@ -58,8 +58,8 @@ std::vector<double> BestIoUs(const SyntheticView& view, const Segmentation& segm
       if (segmentation.labels[i] >= kFirstObjectLabel) ++overlap[segmentation.labels[i]];
     }
     for (const auto& [label, shared] : overlap) {
-      const int predicted = static_cast<int>(
-          segmentation.objects[label - kFirstObjectLabel].point_indices.size());
+      const int predicted =
+          static_cast<int>(segmentation.objects[label - kFirstObjectLabel].point_indices.size());
       best[object] = std::max(best[object], shared / double(truth + predicted - shared));
     }
   }

@@ -28,8 +28,8 @@ void SceneOptions::Validate() const {
                                 "; it must be >= 0 (0: all cores).");
   }
   if (max_fit_points < 10) {
-    throw std::invalid_argument("SceneOptions: max_fit_points = " +
-                                std::to_string(max_fit_points) + "; it must be >= 10.");
+    throw std::invalid_argument("SceneOptions: max_fit_points = " + std::to_string(max_fit_points) +
+                                "; it must be >= 10.");
   }
   if (min_cells_for_fit < 0) {
     throw std::invalid_argument("SceneOptions: min_cells_for_fit = " +
@@ -79,8 +79,7 @@ SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
       out.error = e.what();
     }
   };
-  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads
-                                                : tbb::task_arena::automatic);
+  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, objects.size(), 1),
                       [&](const tbb::blocked_range<size_t>& range) {
