@@ -29,8 +29,11 @@ build: deps
 	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DSQGRASP_WERROR=$(WERROR)
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
+# The test suite, then a short bounded fuzzing run of the cloud readers
+# (FUZZ_SECONDS, default 60; FUZZ_SECONDS=0 skips it).
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure
+	@if [ "$(FUZZ_SECONDS)" != "0" ]; then bash scripts/fuzz.sh $(FUZZ_SECONDS); fi
 
 # The result goes into the build directory, so the work tree stays clean.
 demo: build

@@ -5,4 +5,4 @@ sqgrasp_module(pipeline
 
 sqgrasp_test(pipeline_test
   SOURCES scene_test.cc
-  DEPS sqgrasp::pipeline sqgrasp::perception sqgrasp::synthetic sqgrasp::geometry)
+  DEPS sqgrasp::pipeline sqgrasp::perception sqgrasp::synthetic sqgrasp::geometry PNG::PNG)

@@ -1,14 +1,20 @@
 #include "sqgrasp/pipeline/scene.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 
 #include "sqgrasp/geometry/metrics.h"
+#include "sqgrasp/geometry/raycast.h"
 #include "sqgrasp/perception/cloud_io.h"
+#include "sqgrasp/perception/depth_io.h"
+#include "sqgrasp/perception/internal/png_test_writer.h"
 #include "sqgrasp/synthetic/view.h"
 
 namespace sqgrasp {
@@ -64,6 +70,70 @@ TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
   EXPECT_GE(good, 4);
   EXPECT_GT(scene.total_ms, 0.0);
   EXPECT_GE(scene.total_ms, scene.perception_ms);
+}
+
+// A 640x480 millimetre depth PNG of three objects on a table, ray cast per
+// pixel (fx = fy = 540, as in DESIGN.md §7's simulated camera), read back
+// through ReadDepthImage and segmented and fitted like a sensor's frame.
+TEST(FitScene, DepthImageOfThreeObjects) {
+  const std::vector<Superquadric> objects = {
+      Upright(0.0, -0.15, Vector3d(0.04, 0.03, 0.05), 0.2, 0.2, 0.3),
+      Upright(0.0, 0.0, Vector3d(0.035, 0.035, 0.07), 0.2, 1.0, 0.0),
+      Upright(0.05, 0.15, Vector3d(0.05, 0.04, 0.04), 1.0, 1.0, 0.5)};
+  const Plane table_W(Vector3d::UnitZ(), 0.0);
+  const Vector3d eye(-0.6, 0.0, 0.55), target(0.0, 0.0, 0.04);
+  const Vector3d forward = (target - eye).normalized();
+  const Vector3d right = forward.cross(Vector3d::UnitZ()).normalized();
+  Eigen::Matrix3d R_WC;
+  R_WC << right, forward.cross(right), forward;
+  constexpr int kWidth = 640, kHeight = 480;
+  constexpr double kF = 540.0, kCx = 319.5, kCy = 239.5;
+  std::vector<int> depth_mm(kWidth * kHeight, 0);
+  for (int v = 0; v < kHeight; ++v) {
+    for (int u = 0; u < kWidth; ++u) {
+      const Vector3d ray_C((u - kCx) / kF, (v - kCy) / kF, 1.0);  // z = 1: t is the depth
+      const Vector3d ray_W = R_WC * ray_C;
+      double t = IntersectRay(table_W, eye, ray_W).value_or(0.0);
+      if (t > 2.0) t = 0.0;  // the table ends 2 m away
+      for (const Superquadric& object : objects) {
+        if (const auto hit = IntersectRay(object, eye, ray_W); hit && (t == 0.0 || *hit < t)) {
+          t = *hit;
+        }
+      }
+      depth_mm[v * kWidth + u] = static_cast<int>(std::lround(t * 1000.0));
+    }
+  }
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("sqgrasp_scene_depth_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / "depth.png").string(), yaml = (dir / "camera.yaml").string();
+  internal::WritePng(png, kWidth, kHeight, depth_mm);
+  std::ofstream(yaml) << "width: 640\nheight: 480\nfx: 540\nfy: 540\ncx: 319.5\ncy: 239.5\n"
+                         "depth_scale: 0.001\n";
+  const LoadedCloud cloud = ReadDepthImage(png, yaml);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(cloud.width, kWidth);
+  ASSERT_EQ(cloud.height, kHeight);
+
+  const SceneResult scene = FitScene(cloud.points, cloud.sensor_origin);
+  ASSERT_TRUE(scene.segmentation.table.has_value());
+  // The table normal in C is the world's up seen from the camera.
+  EXPECT_GT(scene.segmentation.table->plane.normal().dot(R_WC.transpose() * Vector3d::UnitZ()),
+            0.999);
+  ASSERT_EQ(scene.objects.size(), objects.size());
+  // Each fit overlaps one true object well (in C: move the truths there).
+  Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();
+  X_CW.linear() = R_WC.transpose();
+  X_CW.translation() = -(R_WC.transpose() * eye);
+  for (const SceneObjectFit& object : scene.objects) {
+    ASSERT_TRUE(object.fitted) << object.error;
+    double best_iou = 0.0;
+    for (const Superquadric& truth : objects) {
+      best_iou = std::max(
+          best_iou, VolumetricIoU(truth.WithPose(X_CW * truth.X_WO()), object.fit.superquadric));
+    }
+    EXPECT_GT(best_iou, 0.6) << "object " << object.label;
+  }
 }
 
 TEST(FitScene, SceneWithoutTableGivesNoObjects) {
