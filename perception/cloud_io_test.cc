@@ -24,6 +24,8 @@
 #include <utility>
 #include <vector>
 
+#include "sqgrasp/perception/internal/scratch_dir_test.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -33,27 +35,18 @@ using ::testing::HasSubstr;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // Each test gets its own empty directory, removed afterwards.
-class CloudIoTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("sqgrasp_cloud_io_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+class CloudIoTest : public internal::ScratchDirTest {};
 
-  std::string PathOf(const std::string& name) const { return (dir_ / name).string(); }
-
-  std::string WriteText(const std::string& name, const std::string& text) const {
-    const std::string path = PathOf(name);
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-
-  fs::path dir_;
-};
+// Appends a one-element field to a hand-built cloud.
+void AddField(pcl::PCLPointCloud2* blob, const std::string& name, std::uint32_t offset,
+              std::uint8_t datatype) {
+  pcl::PCLPointField field;
+  field.name = name;
+  field.offset = offset;
+  field.datatype = datatype;
+  field.count = 1;
+  blob->fields.push_back(field);
+}
 
 std::string ReadBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -142,12 +135,7 @@ TEST_F(CloudIoTest, ReadsDoubleFieldsInAnyOrderAndOffset) {
   pcl::PCLPointCloud2 blob;
   const auto add_field = [&blob](const std::string& name, std::uint32_t offset,
                                  std::uint8_t datatype) {
-    pcl::PCLPointField field;
-    field.name = name;
-    field.offset = offset;
-    field.datatype = datatype;
-    field.count = 1;
-    blob.fields.push_back(field);
+    AddField(&blob, name, offset, datatype);
   };
   add_field("intensity", 0, pcl::PCLPointField::FLOAT32);
   add_field("z", 4, pcl::PCLPointField::FLOAT64);
@@ -804,12 +792,7 @@ TEST_F(CloudIoTest, WriteLabelledCloudRoundTripsAnOrganisedCloudWithNans) {
   pcl::PCLPointCloud2 blob;
   const auto add_field = [&blob](const std::string& name, std::uint32_t offset,
                                  std::uint8_t datatype) {
-    pcl::PCLPointField field;
-    field.name = name;
-    field.offset = offset;
-    field.datatype = datatype;
-    field.count = 1;
-    blob.fields.push_back(field);
+    AddField(&blob, name, offset, datatype);
   };
   add_field("label", 0, pcl::PCLPointField::UINT16);
   add_field("x", 2, pcl::PCLPointField::FLOAT32);

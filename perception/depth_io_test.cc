@@ -20,6 +20,7 @@
 
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/internal/png_test_writer.h"
+#include "sqgrasp/perception/internal/scratch_dir_test.h"
 
 namespace sqgrasp {
 namespace {
@@ -45,25 +46,8 @@ const std::vector<int>& SampleDepth() {
   return depth;
 }
 
-class DepthIoTest : public ::testing::Test {
+class DepthIoTest : public internal::ScratchDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("sqgrasp_depth_io_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string PathOf(const std::string& name) const { return (dir_ / name).string(); }
-
-  std::string WriteText(const std::string& name, const std::string& text) const {
-    const std::string path = PathOf(name);
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-
   // The sample image and its intrinsics; sets png_ and yaml_.
   void WriteSample() {
     png_ = PathOf("depth.png");
@@ -71,7 +55,6 @@ class DepthIoTest : public ::testing::Test {
     WritePng(png_, 4, 3, SampleDepth());
   }
 
-  fs::path dir_;
   std::string png_;
   std::string yaml_;
 };
