@@ -8,7 +8,8 @@ set_target_properties(sqgrasp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINA
 install(TARGETS sqgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Runs the built binary in a scratch directory, as a user would.
-sqgrasp_test(apps_test SOURCES cli_test.cc DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
+sqgrasp_test(apps_test SOURCES cli_test.cc DEPS nlohmann_json::nlohmann_json Eigen3::Eigen PNG::PNG
+    sqgrasp::perception)
 if(BUILD_TESTING)
   target_compile_definitions(apps_test PRIVATE SQGRASP_CLI="$<TARGET_FILE:sqgrasp>")
   add_dependencies(apps_test sqgrasp)

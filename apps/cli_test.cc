@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/perception/internal/png_test_writer.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -328,6 +330,45 @@ TEST_F(CliTest, SegmentWritesJsonAndLabelledCloud) {
   const std::string labels = ReadFile(dir_ / "labels.pcd");
   EXPECT_THAT(labels, HasSubstr("label"));
   EXPECT_THAT(labels, HasSubstr("POINTS " + std::to_string(doc["num_file_points"].get<int>())));
+}
+
+TEST_F(CliTest, SegmentDepthPngWritesOrganisedLabels) {
+  // 160 x 120 millimetre depth image: a table seen at 45 degrees from 1 m,
+  // with a 6 cm high plateau (a disc of 8 cm radius) on it, cast per pixel.
+  constexpr int kWidth = 160, kHeight = 120;
+  constexpr double kF = 120.0, kCx = 79.5, kCy = 59.5;
+  const Eigen::Vector3d up_C(0.0, -std::sqrt(0.5), -std::sqrt(0.5));
+  const double table_offset = 0.7;  // up·p + d = 0 at 0.7 m from the camera
+  std::vector<int> depth(kWidth * kHeight, 0);
+  for (int v = 0; v < kHeight; ++v) {
+    for (int u = 0; u < kWidth; ++u) {
+      const Eigen::Vector3d ray((u - kCx) / kF, (v - kCy) / kF, 1.0);
+      const double t = -table_offset / up_C.dot(ray);
+      if (t <= 0.0 || t > 3.0) continue;
+      const Eigen::Vector3d p = t * ray;
+      // The plateau: rays that meet the table within 8 cm of the image
+      // centre's table point meet it 6 cm higher instead.
+      const Eigen::Vector3d center =
+          (-table_offset / up_C.dot(Eigen::Vector3d(0, 0, 1))) * Eigen::Vector3d(0, 0, 1);
+      const bool on_box = (p - center).norm() < 0.08;
+      const double z = on_box ? (-(table_offset - 0.06) / up_C.dot(ray)) : t;
+      depth[v * kWidth + u] = static_cast<int>(std::lround(z * 1000.0));
+    }
+  }
+  const std::string png = (dir_ / "depth.png").string();
+  internal::WritePng(png, kWidth, kHeight, depth);
+  std::ofstream(dir_ / "camera.yaml")
+      << "width: 160\nheight: 120\nfx: 120\nfy: 120\ncx: 79.5\ncy: 59.5\ndepth_scale: 0.001\n";
+  const CliRun run = Run({"segment", "depth.png", "--intrinsics", "camera.yaml", "--mode",
+                          "euclidean", "--labels-out", "labels.pcd", "-o", "out.json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const Json doc = Json::parse(ReadFile(dir_ / "out.json"));
+  ASSERT_TRUE(doc.at("table").is_object());
+  EXPECT_NEAR(doc["table"]["offset_m"].get<double>(), table_offset, 0.01);
+  EXPECT_EQ(doc.at("objects").size(), 1u);
+  const std::string labels = ReadFile(dir_ / "labels.pcd");
+  EXPECT_THAT(labels, HasSubstr("WIDTH 160\nHEIGHT 120\n"));
+  EXPECT_THAT(labels, HasSubstr("label"));
 }
 
 TEST_F(CliTest, SceneFitWritesTableAndObjects) {

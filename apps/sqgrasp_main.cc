@@ -236,7 +236,7 @@ int RunSegment(const SegmentArgs& args) {
     WriteLabelledCloud(
         args.input,
         LabelsPerFilePoint(segmentation.labels, cloud.source_indices, cloud.num_file_points),
-        args.labels_out);
+        args.labels_out, args.scene.intrinsics);
   }
   EmitDocument(document, args.output);
   std::fprintf(stderr, "sqgrasp segment: %zu objects (%s mode) in %.1f ms%s%s\n",
