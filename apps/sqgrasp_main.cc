@@ -589,8 +589,9 @@ int main(int argc, char** argv) {
   // Keep freed memory in the heap instead of returning it to the kernel: the
   // loader's buffers (a 640x480 PCD is several MB) are then reused by the
   // segmentation, which saves thousands of first-touch page faults in the
-  // timed part of a run (costly on virtual machines: measured 51-68 ms
-  // segmentation before, 31-35 ms after, on the mOSD scenes).
+  // timed part of a run (costly on virtual machines: segmentation of the
+  // mOSD scenes learn36 and learn38 in a fresh process took 41-60 ms
+  // before, 27-37 ms after).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   return sqgrasp::cli::Main(argc, argv);

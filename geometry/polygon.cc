@@ -12,6 +12,28 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 }  // namespace
 
 std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points) {
+  // Akl-Toussaint: points strictly inside the quadrilateral of the extreme
+  // points along x + y, x - y and their negatives cannot be hull vertices;
+  // dropping them first leaves little to sort for a dense, filled patch (a
+  // table of 30k cells).
+  if (points.size() > 64) {
+    size_t i0 = 0, i1 = 0, i2 = 0, i3 = 0;
+    for (size_t i = 1; i < points.size(); ++i) {
+      const Eigen::Vector2d& p = points[i];
+      if (p.x() + p.y() < points[i0].x() + points[i0].y()) i0 = i;
+      if (p.x() - p.y() > points[i1].x() - points[i1].y()) i1 = i;
+      if (p.x() + p.y() > points[i2].x() + points[i2].y()) i2 = i;
+      if (p.x() - p.y() < points[i3].x() - points[i3].y()) i3 = i;
+    }
+    const Eigen::Vector2d quad[4] = {points[i0], points[i1], points[i2], points[i3]};
+    const auto strictly_inside = [&quad](const Eigen::Vector2d& p) {
+      for (int k = 0; k < 4; ++k) {
+        if (Cross(quad[k], quad[(k + 1) % 4], p) <= 0) return false;
+      }
+      return true;
+    };
+    points.erase(std::remove_if(points.begin(), points.end(), strictly_inside), points.end());
+  }
   std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });

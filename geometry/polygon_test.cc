@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 namespace sqgrasp {
@@ -29,6 +30,24 @@ TEST(ConvexPolygonContains, InsideOnEdgeAndOutside) {
   EXPECT_FALSE(ConvexPolygonContains(square, Vector2d(1.01, 0.5)));
   EXPECT_FALSE(ConvexPolygonContains(square, Vector2d(-0.5, -0.5)));
   EXPECT_FALSE(ConvexPolygonContains({{0, 0}, {1, 0}}, Vector2d(0.5, 0)));
+}
+
+TEST(ConvexHull2d, LargeInputsKeepExactlyTheHullVertices) {
+  // Points in a disc plus the corners of a square around it: the hull is the
+  // square. And a dense random cloud: every point lies inside its hull, and
+  // every hull vertex is an input point.
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vector2d> points;
+  for (int i = 0; i < 5000; ++i) points.emplace_back(u(rng), u(rng));
+  const std::vector<Vector2d> hull = ConvexHull2d(points);
+  ASSERT_GE(hull.size(), 3u);
+  for (const Vector2d& p : points) ASSERT_TRUE(ConvexPolygonContains(hull, p));
+  for (const Vector2d& v : hull) {
+    EXPECT_NE(std::find(points.begin(), points.end(), v), points.end());
+  }
+  points.insert(points.end(), {{-2, -2}, {2, -2}, {2, 2}, {-2, 2}});
+  EXPECT_EQ(ConvexHull2d(points).size(), 4u);
 }
 
 TEST(ConvexPolygonContains, AgreesWithEdgeByEdgeTestOnRandomHulls) {
