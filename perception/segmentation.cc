@@ -551,6 +551,12 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
 
   // Table: RANSAC, least-squares refit on the inliers, largest connected
   // patch, refit on the patch.
+  if (cells.size() < 3) {
+    result.status = SegmentationStatus::kNoTable;
+    result.message = options.crop_box ? "fewer than 3 points lie inside the crop box"
+                                      : "the cloud has fewer than 3 points";
+    return finish();
+  }
   const std::optional<PlaneHypothesis> hypothesis = RansacPlane(cells, sensor_origin, options);
   if (!hypothesis) {
     result.status = SegmentationStatus::kNoTable;

@@ -194,6 +194,11 @@ TEST(SegmentScene, NoTableWhenNoPlaneFacesTheSensor) {
   EXPECT_TRUE(segmentation.objects.empty());
   EXPECT_EQ(segmentation.labels, std::vector<std::uint32_t>(points.size(), kBackgroundLabel));
   EXPECT_EQ(SegmentScene({}, Vector3d::Zero(), {}).status, SegmentationStatus::kNoTable);
+  SegmentationOptions far_away;
+  far_away.crop_box = CropBox{Vector3d::Constant(10.0), Vector3d::Constant(11.0)};
+  const Segmentation cropped = SegmentScene(points, Vector3d::Zero(), far_away);
+  EXPECT_EQ(cropped.status, SegmentationStatus::kNoTable);
+  EXPECT_NE(cropped.message.find("crop box"), std::string::npos) << cropped.message;
 }
 
 TEST(SegmentScene, RejectsBadOptionsAndPointsWithClearMessages) {

@@ -79,13 +79,19 @@ SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
       out.error = e.what();
     }
   };
-  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, objects.size(), 1),
-                      [&](const tbb::blocked_range<size_t>& range) {
-                        for (size_t k = range.begin(); k != range.end(); ++k) fit_one(k);
-                      });
-  });
+  if (objects.size() < 2 || options.num_threads == 1) {
+    // No arena: starting TBB's workers costs milliseconds.
+    for (size_t k = 0; k < objects.size(); ++k) fit_one(k);
+  } else {
+    tbb::task_arena arena(options.num_threads > 0 ? options.num_threads
+                                                  : tbb::task_arena::automatic);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, objects.size(), 1),
+                        [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t k = range.begin(); k != range.end(); ++k) fit_one(k);
+                        });
+    });
+  }
   const Clock::time_point fitted = Clock::now();
   result.perception_ms = MillisecondsBetween(start, segmented);
   result.fitting_ms = MillisecondsBetween(segmented, fitted);
