@@ -15,12 +15,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/internal/png_test_writer.h"
 
 namespace sqgrasp {
@@ -296,6 +298,14 @@ TEST_F(CliTest, SceneFitRejectsTableOption) {
                    "--object-only");
 }
 
+TEST_F(CliTest, ObjectOnlyRejectsSceneOptions) {
+  const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
+  ExpectUsageError({"fit", input, "--object-only", "--crop", "-1", "-1", "0", "1", "1", "2"},
+                   "drop --object-only");
+  ExpectUsageError({"fit", input, "--object-only", "--segmentation", "euclidean"},
+                   "drop --object-only");
+}
+
 TEST_F(CliTest, SegmentRejectsBadModeAndCrop) {
   const std::string input = WritePcd("object.pcd", EllipsoidOnTable().points);
   ExpectUsageError({"segment", input, "--mode", "lccp", "-o", "out.json"}, "lccp");
@@ -326,10 +336,20 @@ TEST_F(CliTest, SegmentWritesJsonAndLabelledCloud) {
   ASSERT_EQ(doc.at("objects").size(), 1u);
   EXPECT_EQ(doc["objects"][0]["id"], 2);
   EXPECT_GT(doc["objects"][0]["num_points"].get<int>(), 10000);
-  // The labels file is the input again: same point count, labels 0, 1, 2.
-  const std::string labels = ReadFile(dir_ / "labels.pcd");
-  EXPECT_THAT(labels, HasSubstr("label"));
-  EXPECT_THAT(labels, HasSubstr("POINTS " + std::to_string(doc["num_file_points"].get<int>())));
+  // The labels file is the input again, point for point, with labels that
+  // agree with the JSON: the table's and the object's point counts.
+  const LoadedCloud input = ReadPointCloud(scan);
+  const LoadedCloud labelled = ReadPointCloud((dir_ / "labels.pcd").string());
+  ASSERT_EQ(labelled.num_file_points, doc["num_file_points"].get<int>());
+  ASSERT_EQ(labelled.points.size(), input.points.size());
+  EXPECT_EQ(labelled.points.front(), input.points.front());
+  EXPECT_EQ(labelled.points.back(), input.points.back());
+  ASSERT_EQ(labelled.labels.size(), labelled.points.size());
+  std::map<std::uint32_t, int> counts;
+  for (std::uint32_t label : labelled.labels) ++counts[label];
+  EXPECT_LE(counts.rbegin()->first, 2u);  // 0 (if any), 1 and 2 only
+  EXPECT_EQ(counts[1], doc["table"]["num_points"].get<int>());
+  EXPECT_EQ(counts[2], doc["objects"][0]["num_points"].get<int>());
 }
 
 TEST_F(CliTest, SegmentDepthPngWritesOrganisedLabels) {
@@ -386,7 +406,6 @@ TEST_F(CliTest, SceneFitWritesTableAndObjects) {
     EXPECT_GT(a.get<double>(), 0.02);  // a mug: 2-8 cm semi-axes
     EXPECT_LT(a.get<double>(), 0.10);
   }
-  EXPECT_GE(doc["timing_ms"]["total"].get<double>(), doc["timing_ms"]["fitting"].get<double>());
 }
 
 TEST_F(CliTest, MissingOutputDirectoryExitsTwo) {

@@ -147,9 +147,12 @@ SegmentationOptions BuildSegmentationOptions(const SceneArgs& args) {
     const Eigen::Vector3d min_m(args.crop[0], args.crop[1], args.crop[2]);
     const Eigen::Vector3d max_m(args.crop[3], args.crop[4], args.crop[5]);
     if (!min_m.allFinite() || !max_m.allFinite() || !(min_m.array() < max_m.array()).all()) {
+      std::ostringstream given;
+      given << min_m.transpose() << "  " << max_m.transpose();
       throw UsageError(
-          "--crop needs finite corners with XMIN < XMAX, YMIN < YMAX and ZMIN < ZMAX, pass the "
-          "box's lower corner first");
+          "--crop needs finite corners with XMIN < XMAX, YMIN < YMAX and ZMIN < ZMAX, "
+          "got " +
+          given.str() + ", pass the box's lower corner first");
     }
     options.crop_box = CropBox{min_m, max_m};
   }
@@ -247,6 +250,10 @@ int RunSegment(const SegmentArgs& args) {
 }
 
 int RunFitObject(const FitArgs& args) {
+  if (!args.scene.crop.empty() || args.scene.seed != 0 || args.scene.segmentation != "touching") {
+    throw UsageError("--crop, --seed and --segmentation apply to scenes, INPUT '" + args.input +
+                     "' is fitted whole with --object-only; drop them or drop --object-only");
+  }
   FitOptions options = BuildFitOptions(args);
   if (!args.output.empty()) CheckOutputPath(args.output);
 

@@ -145,7 +145,7 @@ int Run(int argc, char** argv) {
   std::string data_dir = std::string(SQGRASP_SHARED_DATA_DIR) + "/mosd/learn";
   std::vector<std::string> modes = {"euclidean", "touching"};
   std::string output;
-  int repeats = 3;
+  int repeats = 5;
   int first = 0, last = -1;
   bool unorganised = false;
   bool verbose = false;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "sqgrasp/geometry/polygon.h"
@@ -484,9 +485,10 @@ std::string ToString(SegmentationStatus status) {
 }
 
 void SegmentationOptions::Validate() const {
-  auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("SegmentationOptions: " + field + " = " + std::to_string(value) +
-                                "; it must be " + rule + ".");
+  auto fail = [](const std::string& field, auto value, const std::string& rule) {
+    std::ostringstream text;
+    text << "SegmentationOptions: " << field << " = " << value << "; it must be " << rule << ".";
+    throw std::invalid_argument(text.str());
   };
   auto positive = [&](const char* field, double value) {
     if (!(value > 0.0) || !std::isfinite(value)) fail(field, value, "positive and finite");
@@ -520,9 +522,15 @@ void SegmentationOptions::Validate() const {
   if (!(concavity_tolerance_deg >= 0.0 && concavity_tolerance_deg < 90.0))
     fail("concavity_tolerance_deg", concavity_tolerance_deg, "in [0, 90)");
   if (adjacency_m > normal_radius_m) fail("adjacency_m", adjacency_m, "at most normal_radius_m");
-  if (crop_box && !(crop_box->min_m.array() < crop_box->max_m.array()).all()) {
-    throw std::invalid_argument(
-        "SegmentationOptions: crop_box min must be below max on every axis; swap the corners.");
+  if (object_min_top_m > object_max_height_m)
+    fail("object_min_top_m", object_min_top_m, "at most object_max_height_m");
+  if (crop_box && (!crop_box->min_m.allFinite() || !crop_box->max_m.allFinite() ||
+                   !(crop_box->min_m.array() < crop_box->max_m.array()).all())) {
+    std::ostringstream text;
+    text << "SegmentationOptions: crop_box min (" << crop_box->min_m.transpose() << ") and max ("
+         << crop_box->max_m.transpose()
+         << ") must be finite with min below max on every axis; pass the lower corner first.";
+    throw std::invalid_argument(text.str());
   }
 }
 
@@ -531,11 +539,22 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
                           const SegmentationOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   options.Validate();
+  // Cell coordinates must fit PackCell's 21 bits per axis at the finest cell.
+  const double finest_cell = std::min({options.voxel_size_m, options.table_patch_gap_m,
+                                       options.cluster_tolerance_m, options.normal_radius_m});
+  const double max_coordinate = 0.9 * static_cast<double>(1 << 20) * finest_cell;
   for (size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) {
       throw std::invalid_argument("SegmentScene(): point " + std::to_string(i) +
                                   " is not finite; drop NaN/Inf points first (ReadPointCloud "
                                   "does).");
+    }
+    if (points[i].cwiseAbs().maxCoeff() > max_coordinate) {
+      throw std::invalid_argument(
+          "SegmentScene(): point " + std::to_string(i) + " lies " +
+          std::to_string(points[i].cwiseAbs().maxCoeff()) + " m from the origin, beyond the " +
+          std::to_string(max_coordinate) + " m the " + std::to_string(finest_cell) +
+          " m grid can index; pass metres, or larger cells.");
     }
   }
   Segmentation result;
@@ -553,8 +572,10 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
   // patch, refit on the patch.
   if (cells.size() < 3) {
     result.status = SegmentationStatus::kNoTable;
-    result.message = options.crop_box ? "fewer than 3 points lie inside the crop box"
-                                      : "the cloud has fewer than 3 points";
+    result.message = std::to_string(cells.size()) + " voxel cell(s) of " +
+                     std::to_string(options.voxel_size_m) + " m hold the " +
+                     (options.crop_box ? "points inside the crop box (widen it)" : "cloud") +
+                     ": a table needs at least 3";
     return finish();
   }
   const std::optional<PlaneHypothesis> hypothesis = RansacPlane(cells, sensor_origin, options);
@@ -580,7 +601,7 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
   const std::vector<int> patch_of =
       GridComponents(inlier_points, options.table_patch_gap_m, &num_patches);
   std::vector<int> patch_size(num_patches, 0);
-  for (size_t k = 0; k < inliers.size(); ++k) patch_size[patch_of[k]] += voxels.counts[inliers[k]];
+  for (size_t k = 0; k < inliers.size(); ++k) ++patch_size[patch_of[k]];  // cells: area
   const int largest =
       static_cast<int>(std::max_element(patch_size.begin(), patch_size.end()) - patch_size.begin());
   std::vector<int> patch;
@@ -605,6 +626,12 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
   patch_2d.reserve(patch.size());
   for (int c : patch) patch_2d.push_back(to_2d(cells[c]));
   const std::vector<Eigen::Vector2d> hull = ConvexHull2d(std::move(patch_2d));
+  if (hull.size() < 3) {
+    result.status = SegmentationStatus::kNoTable;
+    result.message = "the table patch of " + std::to_string(patch.size()) +
+                     " cells is degenerate (collinear on the plane)";
+    return finish();
+  }
   TableEstimate table{*plane, {}, 0};
   const Eigen::Vector3d on_plane = -plane->offset() * n;
   for (const Eigen::Vector2d& q : hull) table.hull_m.push_back(on_plane + q.x() * u + q.y() * v);

@@ -57,7 +57,8 @@ struct SegmentationOptions {
   /// A zero vector disables the test.
   Eigen::Vector3d table_up_hint = -Eigen::Vector3d::UnitY();
   double table_max_up_angle_deg = 100.0;
-  /// The table is the largest connected patch of plane inliers at this gap.
+  /// The table is the largest (by cells, i.e. area) connected patch of plane
+  /// inliers at this gap.
   double table_patch_gap_m = 0.03;
 
   // Objects: points above the plane inside the hull prism.
@@ -68,7 +69,9 @@ struct SegmentationOptions {
   double object_min_top_m = 0.01;
   /// Points farther above the plane than this are ignored.
   double object_max_height_m = 1.0;
-  /// Objects with fewer input points (counted before the voxel grid) are dropped.
+  /// Objects with fewer input points (counted before the voxel grid: all
+  /// points of the object's cells, including the few at or below the plane
+  /// that are then labelled table) are dropped.
   int min_object_points = 100;
 
   /// Euclidean mode: largest gap inside an object.

@@ -54,7 +54,8 @@ SegmentScore ScoreSegmentation(const std::vector<std::uint32_t>& truth,
   std::map<std::uint32_t, bool> matched;
   SegmentScore score;
   for (const auto& [label, size] : predicted_size) {
-    // IoU ≥ 0.5 with two different truths is impossible, so the best one decides.
+    // Above IoU 0.5 with two different truths is impossible, so the best one
+    // decides (a tie at exactly 0.5 goes to the lower truth label).
     double best_iou = 0.0;
     std::uint32_t best_truth = 0;
     for (auto it = overlap.lower_bound({label, 0}); it != overlap.end() && it->first.first == label;
@@ -75,7 +76,7 @@ SegmentScore ScoreSegmentation(const std::vector<std::uint32_t>& truth,
       matched[best_truth] = true;
       ++score.true_positives;
     } else {
-      ++score.false_positives;  // only reachable with min_iou < 0.5
+      ++score.false_positives;  // a second prediction on an already matched truth
     }
   }
   for (const auto& [label, size] : truth_size) {

@@ -19,7 +19,9 @@ struct SegmentScoreOptions {
   double min_iou = 0.5;
 };
 
-/// Object-level counts; at min_iou ≥ 0.5 a segment matches at most one other.
+/// Object-level counts. Above IoU 0.5 a segment can match at most one other;
+/// at exactly 0.5 a prediction may tie between two truths, and the truth with
+/// the lower label is taken.
 struct SegmentScore {
   int true_positives = 0;
   int false_positives = 0;

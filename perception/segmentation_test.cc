@@ -137,7 +137,7 @@ TEST(SegmentScene, TouchingModeSplitsStackedBoxes) {
   for (double iou : BestIoUs(view, segmentation)) EXPECT_GT(iou, 0.85);
 }
 
-TEST(SegmentScene, IsDeterministicAndSeedChangesOnlyTheSamples) {
+TEST(SegmentScene, IsDeterministicForASeedAndStableAcrossSeeds) {
   const SyntheticView view =
       Render({Upright(0.0, 0.0, Vector3d(0.04, 0.04, 0.06), 0.5, 1.0)}, 0.002, 4);
   SegmentationOptions options;

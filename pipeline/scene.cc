@@ -56,8 +56,8 @@ SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
     SceneObjectFit& out = result.objects[k];
     out.label = kFirstObjectLabel + static_cast<std::uint32_t>(k);
     out.num_points = static_cast<int>(object.point_indices.size());
-    // Cell centroids: an even density and ~1,000 points, the size the fitter
-    // is tuned for; tiny objects keep all their points.
+    // Cell centroids: an even density and at most max_fit_points (1,500, the
+    // size the fitter is tuned for); tiny objects keep all their points.
     std::vector<Eigen::Vector3d> fit_points;
     const int num_cells = static_cast<int>(object.cell_points.size());
     if (num_cells > options.max_fit_points) {
@@ -75,7 +75,7 @@ SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
     try {
       out.fit = FitSuperquadric(fit_points, fit_options);
       out.fitted = true;
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::exception& e) {  // one bad object must not lose the others
       out.error = e.what();
     }
   };

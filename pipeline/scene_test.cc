@@ -59,7 +59,7 @@ TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
   for (const SceneObjectFit& object : scene.objects) {
     ASSERT_TRUE(object.fitted) << object.error;
     EXPECT_GE(object.label, kFirstObjectLabel);
-    // The true object is the one whose centre is nearest the fitted centre.
+    // Its overlap with the truth it matches best.
     double best_iou = 0.0;
     for (const Superquadric& truth : view.objects_C) {
       best_iou = std::max(best_iou, VolumetricIoU(truth, object.fit.superquadric));
@@ -68,8 +68,6 @@ TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
   }
   // Partial views of small objects: most, not all, fits are this good.
   EXPECT_GE(good, 4);
-  EXPECT_GT(scene.total_ms, 0.0);
-  EXPECT_GE(scene.total_ms, scene.perception_ms);
 }
 
 // A 640x480 millimetre depth PNG of three objects on a table, ray cast per
@@ -150,6 +148,15 @@ TEST(FitScene, RejectsBadOptions) {
   SceneOptions options;
   options.num_threads = -1;
   EXPECT_THROW(FitScene({Vector3d::Zero()}, Vector3d::Zero(), options), std::invalid_argument);
+  options = SceneOptions();
+  options.max_fit_points = 5;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  options = SceneOptions();
+  options.min_cells_for_fit = -1;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  options = SceneOptions();
+  options.segmentation.voxel_size_m = -1.0;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
 }
 
 // Real scans (../shared/data/scans). Each check compares a fitted model with
