@@ -116,7 +116,9 @@ function(sqgrasp_test name)
   target_compile_definitions(${name} PRIVATE
       SQGRASP_SHARED_DATA_DIR="${SQGRASP_SHARED_DATA_DIR}"
       SQGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+  # A GTEST_SKIP() (shared data absent) shows as skipped, never as passed.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 add_subdirectory(geometry)

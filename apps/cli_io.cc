@@ -1,16 +1,13 @@
 #include "sqgrasp/apps/cli_io.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <array>
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
 #include <utility>
 #include <vector>
+
+#include "sqgrasp/perception/internal/atomic_file.h"
 
 namespace sqgrasp::cli {
 namespace {
@@ -43,15 +40,6 @@ const char* NameOf(const NameTable<Enum, N>& table, Enum item) {
     if (candidate == item) return name;
   }
   return "unknown";
-}
-
-std::string ErrnoText() { return std::strerror(errno); }
-
-// Creation mode of new files under the process umask (mkstemp uses 0600).
-mode_t NewFileMode() {
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  return 0666 & ~mask;
 }
 
 }  // namespace
@@ -149,47 +137,10 @@ void CheckOutputPath(const std::string& path) {
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
   CheckOutputPath(path);
-  const fs::path target(path);
-  const fs::path directory = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  const std::string pattern =
-      (directory / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  std::vector<char> temp_name(pattern.begin(), pattern.end());
-  temp_name.push_back('\0');
-
-  const int fd = ::mkstemp(temp_name.data());
-  if (fd < 0) {
-    throw UsageError("-o '" + path + "' cannot be created (" + ErrnoText() +
-                     "), check that its directory is writable");
-  }
-  const std::string temp_path(temp_name.data());
-  // Removes the temporary file and reports; the target is never touched.
-  const auto fail = [&](const std::string& what) {
-    const std::string reason = ErrnoText();
-    ::close(fd);
-    ::unlink(temp_path.c_str());
-    throw std::runtime_error("writing '" + path + "' failed while " + what + " (" + reason + ")");
-  };
-
-  std::size_t written = 0;
-  while (written < contents.size()) {
-    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("writing");
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fchmod(fd, NewFileMode()) != 0) fail("setting permissions");
-  if (::fsync(fd) != 0) fail("flushing");
-  if (::close(fd) != 0) {
-    const std::string reason = ErrnoText();
-    ::unlink(temp_path.c_str());
-    throw std::runtime_error("writing '" + path + "' failed while closing (" + reason + ")");
-  }
-  if (::rename(temp_path.c_str(), path.c_str()) != 0) {
-    const std::string reason = ErrnoText();
-    ::unlink(temp_path.c_str());
-    throw std::runtime_error("writing '" + path + "' failed while renaming (" + reason + ")");
+  try {
+    internal::WriteFileAtomically("-o '" + path + "'", path, contents);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
 }
 

@@ -18,6 +18,7 @@
 #include "sqgrasp/fitting/fit.h"
 #include "sqgrasp/geometry/metrics.h"
 #include "sqgrasp/synthetic/view.h"
+#include "statistics.h"
 
 namespace sqgrasp {
 namespace {
@@ -43,14 +44,7 @@ struct Sample {
   bool failed = false;
 };
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(pos);
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
+using bench::Quantile;
 
 nlohmann::json Quartiles(const std::vector<double>& v) {
   return {{"q1", Quantile(v, 0.25)}, {"median", Quantile(v, 0.5)}, {"q3", Quantile(v, 0.75)}};

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -18,11 +17,13 @@
 #include <vector>
 
 #include "sqgrasp/perception/cloud_io.h"
+#include "sqgrasp/perception/internal/atomic_file.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/perception/segmentation_score.h"
 #include "sqgrasp/pipeline/scene.h"
 #include "sqgrasp/synthetic/clutter.h"
 #include "sqgrasp/synthetic/view.h"
+#include "statistics.h"
 
 namespace sqgrasp {
 namespace {
@@ -36,12 +37,7 @@ std::string Category(int index) {
   return "cylinders";
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::Median;
 
 nlohmann::json ScoreJson(const SegmentScore& s) {
   return {{"true_positives", s.true_positives},
@@ -140,6 +136,16 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
   return report;
 }
 
+// The JSON report to stdout, or atomically to `output`.
+void WriteReport(const nlohmann::json& report, const std::string& output) {
+  const std::string text = report.dump(2) + "\n";
+  if (output.empty()) {
+    std::cout << text << std::flush;
+  } else {
+    internal::WriteFileAtomically("sqgrasp-bench-segment", output, text);
+  }
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"sqgrasp-bench-segment: segmentation on mOSD scenes (DESIGN.md §7)"};
   std::string data_dir = std::string(SQGRASP_SHARED_DATA_DIR) + "/mosd/learn";
@@ -193,13 +199,18 @@ int Run(int argc, char** argv) {
                "Explain every missed object: which predicted segment covers it");
   app.add_option("-o,--output", output, "JSON output file (default: stdout)");
   CLI11_PARSE(app, argc, argv);
+  if (const std::filesystem::path out(output); !output.empty() && out.has_parent_path() &&
+                                               !std::filesystem::is_directory(out.parent_path())) {
+    std::cerr << "sqgrasp-bench-segment: the directory of -o '" << output
+              << "' does not exist; create it first.\n";
+    return 2;
+  }
 
   if (synthetic_scenes > 0) {
     const nlohmann::json report = RunSynthetic(synthetic_scenes, synthetic_objects,
                                                synthetic_noise_m, synthetic_gap_m, modes, base);
-    std::ofstream out(output.empty() ? "/dev/stdout" : output);
-    out << report.dump(2) << "\n";
-    return out ? 0 : 1;
+    WriteReport(report, output);
+    return 0;
   }
   std::vector<std::pair<int, std::string>> scenes;
   for (int index = first; last < 0 || index <= last; ++index) {
@@ -314,17 +325,7 @@ int Run(int argc, char** argv) {
     }
     std::fprintf(stderr, "\n");
   }
-  const std::string text = report.dump(2) + "\n";
-  if (output.empty()) {
-    std::cout << text;
-  } else {
-    std::ofstream out(output);
-    out << text;
-    if (!out) {
-      std::cerr << "sqgrasp-bench-segment: cannot write '" << output << "'.\n";
-      return 1;
-    }
-  }
+  WriteReport(report, output);
   return 0;
 }
 

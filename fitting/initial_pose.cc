@@ -1,6 +1,5 @@
 #include "sqgrasp/fitting/initial_pose.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -83,22 +82,6 @@ OrientedBox TableAlignedBox(const std::vector<Eigen::Vector3d>& points_W, const 
   box.half_extents =
       Eigen::Vector3d(rect.half_extents.x(), rect.half_extents.y(), 0.5 * (top - bottom));
   return box;
-}
-
-PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points_W) {
-  if (points_W.empty()) {
-    throw std::invalid_argument("ComputePrincipalAxes(): no points; pass at least one point.");
-  }
-  PrincipalAxes out;
-  for (const auto& p : points_W) out.mean += p;
-  out.mean /= static_cast<double>(points_W.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points_W) cov += (p - out.mean) * (p - out.mean).transpose();
-  cov /= static_cast<double>(points_W.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  out.variances = eig.eigenvalues();
-  out.axes = eig.eigenvectors();  // columns by increasing eigenvalue
-  return out;
 }
 
 OrientedBox PcaBox(const std::vector<Eigen::Vector3d>& points_W) {

@@ -5,6 +5,7 @@
 
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/polygon.h"
+#include "sqgrasp/geometry/principal_axes.h"
 
 namespace sqgrasp {
 
@@ -35,16 +36,6 @@ struct OrientedBox {
 /// the table, metres). `top_quantile` in (0, 1] picks a robust top height.
 OrientedBox TableAlignedBox(const std::vector<Eigen::Vector3d>& points_W, const Plane& table_W,
                             double bottom, double top_quantile = 1.0);
-
-/// Principal axes of points (thesis eq. 3.55–3.56): the centroid, the
-/// covariance eigenvalues (m², increasing) and the eigenvectors as columns.
-struct PrincipalAxes {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  Eigen::Vector3d variances = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
-};
-/// @throws std::invalid_argument for an empty input.
-PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points_W);
 
 /// Box along the principal axes of the points (PCA, thesis eq. 3.55–3.56),
 /// centred on the middle of the extents, axes sorted by increasing variance.

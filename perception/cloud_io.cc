@@ -1,15 +1,11 @@
 #include "sqgrasp/perception/cloud_io.h"
 
-#include <fcntl.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -24,6 +20,7 @@
 #include <vector>
 
 #include "sqgrasp/perception/depth_io.h"
+#include "sqgrasp/perception/internal/atomic_file.h"
 #include "sqgrasp/perception/internal/io_util.h"
 
 namespace sqgrasp {
@@ -750,67 +747,6 @@ std::string EncodePcd(const std::vector<OutputField>& fields, std::uint32_t widt
   return bytes;
 }
 
-// Writes `bytes` to `path` through a temporary file in the same directory and
-// a rename, so `path` is either untouched or complete.
-void WriteFileAtomically(const std::string& path, const std::string& bytes) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const std::string name = target.filename().string();
-  const fs::path directory = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::error_code error;
-  if (name.empty() || name == "." || name == "..") {
-    FailWrite("output '" + path + "' names no file; pass a file path such as labels.pcd.");
-  }
-  if (!fs::is_directory(directory, error)) {
-    FailWrite("output directory '" + directory.string() + "' of '" + path +
-              "' does not exist; create it first.");
-  }
-
-  static std::atomic<unsigned> counter{0};
-  std::string temporary;
-  int fd = -1;
-  int open_error = 0;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temporary = (directory / ("." + name + ".tmp." + std::to_string(::getpid()) + "." +
-                              std::to_string(counter++)))
-                    .string();
-    fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    open_error = errno;
-    if (fd < 0 && open_error != EEXIST) break;
-  }
-  if (fd < 0) {
-    FailWrite("cannot create a file in '" + directory.string() + "' (" + std::strerror(open_error) +
-              "); check that the directory is writable.");
-  }
-
-  const auto abandon = [&temporary](const std::string& problem) {
-    ::unlink(temporary.c_str());
-    throw std::runtime_error("WriteLabelledCloud(): " + problem);
-  };
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int write_error = errno;
-      ::close(fd);
-      abandon("writing '" + temporary + "' failed (" + std::strerror(write_error) +
-              "); check the free space.");
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    abandon("writing '" + temporary + "' failed (" + std::strerror(errno) +
-            "); check the free space.");
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int rename_error = errno;
-    ::unlink(temporary.c_str());
-    FailWrite("cannot replace '" + path + "' (" + std::strerror(rename_error) +
-              "); check that it is not a directory and that its directory is writable.");
-  }
-}
-
 void CheckLabelCount(const std::string& input_path, std::size_t num_labels,
                      std::uint64_t num_file_points) {
   if (num_labels != num_file_points) {
@@ -995,7 +931,7 @@ void WriteLabelledCloud(const std::string& input_path,
                     std::uint64_t{raw.blob.width} * raw.blob.height);
     bytes = EncodeCloud(input_path, raw, labels_per_file_point);
   }
-  WriteFileAtomically(output_path, bytes);
+  internal::WriteFileAtomically("WriteLabelledCloud()", output_path, bytes);
 }
 
 }  // namespace sqgrasp

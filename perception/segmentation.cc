@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/geometry/polygon.h"
+#include "sqgrasp/geometry/principal_axes.h"
 
 namespace sqgrasp {
 namespace {
@@ -157,7 +158,9 @@ class NeighbourGrid {
 
 class DisjointSets {
  public:
-  explicit DisjointSets(int n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  explicit DisjointSets(int n) : parent_(n), dense_(n, -1) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
   int Find(int i) {
     while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
     return i;
@@ -167,9 +170,19 @@ class DisjointSets {
     b = Find(b);
     if (a != b) parent_[std::max(a, b)] = std::min(a, b);
   }
+  // A dense id of i's set: 0, 1, ... in the order the sets are first asked for.
+  int DenseId(int i) {
+    const int root = Find(i);
+    if (dense_[root] < 0) dense_[root] = num_dense_++;
+    return dense_[root];
+  }
+  // How many dense ids were handed out.
+  int num_dense() const { return num_dense_; }
 
  private:
   std::vector<int> parent_;
+  std::vector<int> dense_;
+  int num_dense_ = 0;
 };
 
 // The voxel grid: cell centroids, input points per cell, and the cell of
@@ -206,24 +219,18 @@ VoxelGrid Voxelize(const std::vector<Eigen::Vector3d>& points, const std::option
   return grid;
 }
 
-// Least-squares plane through points (smallest principal axis), oriented
-// towards `sensor`.
+// Least-squares plane through points[indices] (smallest principal axis),
+// oriented towards `sensor`.
 std::optional<Plane> FitPlane(const std::vector<Eigen::Vector3d>& points,
                               const std::vector<int>& indices, const Eigen::Vector3d& sensor) {
   if (indices.size() < 3) return std::nullopt;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : indices) mean += points[i];
-  mean /= static_cast<double>(indices.size());
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (int i : indices) {
-    const Eigen::Vector3d d = points[i] - mean;
-    covariance += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(covariance);
-  Eigen::Vector3d normal = solver.eigenvectors().col(0);
-  if (normal.dot(sensor - mean) < 0) normal = -normal;
-  return Plane(normal, -normal.dot(mean));
+  std::vector<Eigen::Vector3d> subset;
+  subset.reserve(indices.size());
+  for (int i : indices) subset.push_back(points[i]);
+  const PrincipalAxes pca = ComputePrincipalAxes(subset);
+  Eigen::Vector3d normal = pca.axes.col(0);
+  if (normal.dot(sensor - pca.mean) < 0) normal = -normal;
+  return Plane(normal, -normal.dot(pca.mean));
 }
 
 struct PlaneHypothesis {
@@ -283,8 +290,8 @@ std::optional<PlaneHypothesis> RansacPlane(const std::vector<Eigen::Vector3d>& c
   return best;
 }
 
-// Groups `items` (indices into points) into connected components where two
-// points closer than `gap` are connected; returns a component id per item.
+// Connected components of points, two points closer than `gap` being
+// connected; returns a component id (0, 1, ...) per point.
 std::vector<int> Components(const std::vector<Eigen::Vector3d>& points, double gap,
                             int* num_components) {
   NeighbourGrid grid(points, gap);
@@ -294,14 +301,9 @@ std::vector<int> Components(const std::vector<Eigen::Vector3d>& points, double g
       if (j > i) sets.Join(i, j);
     });
   }
-  std::vector<int> root_id(points.size(), -1), component(points.size());
-  int count = 0;
-  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
-    const int root = sets.Find(i);
-    if (root_id[root] < 0) root_id[root] = count++;
-    component[i] = root_id[root];
-  }
-  *num_components = count;
+  std::vector<int> component(points.size());
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) component[i] = sets.DenseId(i);
+  *num_components = sets.num_dense();
   return component;
 }
 
@@ -335,14 +337,9 @@ std::vector<int> GridComponents(const std::vector<Eigen::Vector3d>& points, doub
       }
     }
   }
-  std::vector<int> root_id(occupied.size(), -1), component(points.size());
-  int count = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const int root = sets.Find(cell_of_point[i]);
-    if (root_id[root] < 0) root_id[root] = count++;
-    component[i] = root_id[root];
-  }
-  *num_components = count;
+  std::vector<int> component(points.size());
+  for (size_t i = 0; i < points.size(); ++i) component[i] = sets.DenseId(cell_of_point[i]);
+  *num_components = sets.num_dense();
   return component;
 }
 
@@ -419,16 +416,14 @@ std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
       }
     });
   }
-  std::vector<int> component(n, -1), root_id(n, -1), queue;
+  std::vector<int> component(n, -1), queue;
   queue.reserve(n);
-  int count = 0;
   for (int i = 0; i < n; ++i) {
     if (seam[i]) continue;
-    const int root = sets.Find(i);
-    if (root_id[root] < 0) root_id[root] = count++;
-    component[i] = root_id[root];
+    component[i] = sets.DenseId(i);
     queue.push_back(i);
   }
+  int count = sets.num_dense();
   for (size_t head = 0; head < queue.size(); ++head) {
     const int i = queue[head];
     grid.ForEachWithin(points[i], options.adjacency_m, [&](int j) {

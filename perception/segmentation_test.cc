@@ -17,27 +17,10 @@ namespace {
 
 using Eigen::Vector3d;
 
-// A superquadric standing upright on the table z = 0 at (x, y).
-Superquadric Upright(double x, double y, const Vector3d& semi_axes, double e1, double e2,
-                     double yaw = 0.0) {
-  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
-  X_WO.linear() = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
-  X_WO.translation() = Vector3d(x, y, semi_axes.z());
-  return Superquadric(semi_axes, e1, e2, X_WO);
-}
-
 SyntheticView Render(const std::vector<Superquadric>& objects, double noise_m, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   // Camera 0.7 m from the scene centre at 45° elevation, looking at it.
-  const Vector3d eye(-0.5, 0.0, 0.5);
-  const Vector3d forward = (Vector3d(0, 0, 0.05) - eye).normalized();
-  const Vector3d right = forward.cross(Vector3d::UnitZ()).normalized();
-  const Vector3d down = forward.cross(right);
-  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear().col(0) = right;
-  X_WC.linear().col(1) = down;
-  X_WC.linear().col(2) = forward;
-  X_WC.translation() = eye;
+  const Eigen::Isometry3d X_WC = LookAtCamera(Vector3d(-0.5, 0.0, 0.5), Vector3d(0, 0, 0.05));
   ViewOptions view;
   view.target_points = 6000 * static_cast<int>(objects.size());
   view.depth_noise_m = noise_m;
@@ -68,9 +51,9 @@ std::vector<double> BestIoUs(const SyntheticView& view, const Segmentation& segm
 
 TEST(SegmentScene, FindsTableAndSeparatedObjectsInBothModes) {
   const std::vector<Superquadric> objects = {
-      Upright(0.0, -0.15, Vector3d(0.04, 0.03, 0.05), 0.2, 0.2, 0.3),
-      Upright(0.0, 0.0, Vector3d(0.035, 0.035, 0.07), 0.2, 1.0),
-      Upright(0.05, 0.15, Vector3d(0.05, 0.04, 0.04), 1.0, 1.0)};
+      StandingSuperquadric(0.0, -0.15, Vector3d(0.04, 0.03, 0.05), 0.2, 0.2, 0.3),
+      StandingSuperquadric(0.0, 0.0, Vector3d(0.035, 0.035, 0.07), 0.2, 1.0),
+      StandingSuperquadric(0.05, 0.15, Vector3d(0.05, 0.04, 0.04), 1.0, 1.0)};
   const SyntheticView view = Render(objects, 0.001, 1);
   for (SegmentationMode mode : {SegmentationMode::kEuclidean, SegmentationMode::kTouching}) {
     SCOPED_TRACE(ToString(mode));
@@ -111,8 +94,8 @@ TEST(SegmentScene, TouchingModeSplitsTouchingCylindersEuclideanDoesNot) {
   // a concave seam. (Flat tops at the same height would join through the
   // coplanar tops near the contact: a documented limit of the method.)
   const std::vector<Superquadric> objects = {
-      Upright(0.0, -0.035, Vector3d(0.035, 0.035, 0.06), 0.1, 1.0),
-      Upright(0.0, 0.035, Vector3d(0.035, 0.035, 0.045), 0.1, 1.0)};
+      StandingSuperquadric(0.0, -0.035, Vector3d(0.035, 0.035, 0.06), 0.1, 1.0),
+      StandingSuperquadric(0.0, 0.035, Vector3d(0.035, 0.035, 0.045), 0.1, 1.0)};
   const SyntheticView view = Render(objects, 0.001, 2);
   SegmentationOptions options;
   options.mode = SegmentationMode::kEuclidean;
@@ -125,7 +108,7 @@ TEST(SegmentScene, TouchingModeSplitsTouchingCylindersEuclideanDoesNot) {
 
 TEST(SegmentScene, TouchingModeSplitsStackedBoxes) {
   // A small box standing on a large one: concave where they meet.
-  Superquadric bottom = Upright(0.0, 0.0, Vector3d(0.06, 0.05, 0.04), 0.1, 0.1, 0.4);
+  Superquadric bottom = StandingSuperquadric(0.0, 0.0, Vector3d(0.06, 0.05, 0.04), 0.1, 0.1, 0.4);
   Eigen::Isometry3d X_WO = bottom.X_WO();
   X_WO.translation().z() = 0.08 + 0.03;
   const Superquadric top(Vector3d(0.04, 0.03, 0.03), 0.1, 0.1, X_WO);
@@ -139,7 +122,7 @@ TEST(SegmentScene, TouchingModeSplitsStackedBoxes) {
 
 TEST(SegmentScene, IsDeterministicForASeedAndStableAcrossSeeds) {
   const SyntheticView view =
-      Render({Upright(0.0, 0.0, Vector3d(0.04, 0.04, 0.06), 0.5, 1.0)}, 0.002, 4);
+      Render({StandingSuperquadric(0.0, 0.0, Vector3d(0.04, 0.04, 0.06), 0.5, 1.0)}, 0.002, 4);
   SegmentationOptions options;
   const Segmentation a = SegmentScene(view.points_C, Vector3d::Zero(), options);
   const Segmentation b = SegmentScene(view.points_C, Vector3d::Zero(), options);
@@ -154,8 +137,8 @@ TEST(SegmentScene, IsDeterministicForASeedAndStableAcrossSeeds) {
 
 TEST(SegmentScene, DropsObjectsUnderMinimumPointsAndHonoursCropBox) {
   const std::vector<Superquadric> objects = {
-      Upright(0.0, -0.18, Vector3d(0.04, 0.04, 0.06), 0.3, 0.3),
-      Upright(0.0, 0.18, Vector3d(0.03, 0.03, 0.04), 0.3, 0.3)};
+      StandingSuperquadric(0.0, -0.18, Vector3d(0.04, 0.04, 0.06), 0.3, 0.3),
+      StandingSuperquadric(0.0, 0.18, Vector3d(0.03, 0.03, 0.04), 0.3, 0.3)};
   const SyntheticView view = Render(objects, 0.0, 5);
   SegmentationOptions options;
   const Segmentation all = SegmentScene(view.points_C, Vector3d::Zero(), options);

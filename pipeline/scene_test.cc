@@ -22,28 +22,15 @@ namespace {
 
 using Eigen::Vector3d;
 
-Superquadric Upright(double x, double y, const Vector3d& semi_axes, double e1, double e2,
-                     double yaw) {
-  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
-  X_WO.linear() = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
-  X_WO.translation() = Vector3d(x, y, semi_axes.z());
-  return Superquadric(semi_axes, e1, e2, X_WO);
-}
-
 TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
   const std::vector<Superquadric> objects = {
-      Upright(-0.05, -0.20, Vector3d(0.03, 0.04, 0.05), 0.2, 0.2, 0.3),
-      Upright(-0.05, -0.05, Vector3d(0.035, 0.035, 0.06), 0.2, 1.0, 0.0),
-      Upright(-0.05, 0.10, Vector3d(0.04, 0.03, 0.04), 1.0, 1.0, 0.5),
-      Upright(0.12, -0.12, Vector3d(0.03, 0.03, 0.07), 0.5, 1.0, 0.0),
-      Upright(0.12, 0.06, Vector3d(0.05, 0.03, 0.03), 0.3, 0.3, 1.0)};
+      StandingSuperquadric(-0.05, -0.20, Vector3d(0.03, 0.04, 0.05), 0.2, 0.2, 0.3),
+      StandingSuperquadric(-0.05, -0.05, Vector3d(0.035, 0.035, 0.06), 0.2, 1.0, 0.0),
+      StandingSuperquadric(-0.05, 0.10, Vector3d(0.04, 0.03, 0.04), 1.0, 1.0, 0.5),
+      StandingSuperquadric(0.12, -0.12, Vector3d(0.03, 0.03, 0.07), 0.5, 1.0, 0.0),
+      StandingSuperquadric(0.12, 0.06, Vector3d(0.05, 0.03, 0.03), 0.3, 0.3, 1.0)};
   // Camera 0.5 m back and 0.5 m up from the scene centre, looking at it.
-  const Vector3d eye(-0.55, 0.0, 0.5), target(0.03, 0.0, 0.04);
-  const Vector3d forward = (target - eye).normalized();
-  const Vector3d right = forward.cross(Vector3d::UnitZ()).normalized();
-  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear() << right, forward.cross(right), forward;
-  X_WC.translation() = eye;
+  const Eigen::Isometry3d X_WC = LookAtCamera(Vector3d(-0.55, 0.0, 0.5), Vector3d(0.03, 0.0, 0.04));
   ViewOptions view_options;
   view_options.target_points = 20000;
   view_options.depth_noise_m = 0.001;
@@ -75,15 +62,13 @@ TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
 // through ReadDepthImage and segmented and fitted like a sensor's frame.
 TEST(FitScene, DepthImageOfThreeObjects) {
   const std::vector<Superquadric> objects = {
-      Upright(0.0, -0.15, Vector3d(0.04, 0.03, 0.05), 0.2, 0.2, 0.3),
-      Upright(0.0, 0.0, Vector3d(0.035, 0.035, 0.07), 0.2, 1.0, 0.0),
-      Upright(0.05, 0.15, Vector3d(0.05, 0.04, 0.04), 1.0, 1.0, 0.5)};
+      StandingSuperquadric(0.0, -0.15, Vector3d(0.04, 0.03, 0.05), 0.2, 0.2, 0.3),
+      StandingSuperquadric(0.0, 0.0, Vector3d(0.035, 0.035, 0.07), 0.2, 1.0, 0.0),
+      StandingSuperquadric(0.05, 0.15, Vector3d(0.05, 0.04, 0.04), 1.0, 1.0, 0.5)};
   const Plane table_W(Vector3d::UnitZ(), 0.0);
-  const Vector3d eye(-0.6, 0.0, 0.55), target(0.0, 0.0, 0.04);
-  const Vector3d forward = (target - eye).normalized();
-  const Vector3d right = forward.cross(Vector3d::UnitZ()).normalized();
-  Eigen::Matrix3d R_WC;
-  R_WC << right, forward.cross(right), forward;
+  const Eigen::Isometry3d X_WC = LookAtCamera(Vector3d(-0.6, 0.0, 0.55), Vector3d(0.0, 0.0, 0.04));
+  const Vector3d eye = X_WC.translation();
+  const Eigen::Matrix3d R_WC = X_WC.linear();
   constexpr int kWidth = 640, kHeight = 480;
   constexpr double kF = 540.0, kCx = 319.5, kCy = 239.5;
   std::vector<int> depth_mm(kWidth * kHeight, 0);
@@ -120,9 +105,7 @@ TEST(FitScene, DepthImageOfThreeObjects) {
             0.999);
   ASSERT_EQ(scene.objects.size(), objects.size());
   // Each fit overlaps one true object well (in C: move the truths there).
-  Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();
-  X_CW.linear() = R_WC.transpose();
-  X_CW.translation() = -(R_WC.transpose() * eye);
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
   for (const SceneObjectFit& object : scene.objects) {
     ASSERT_TRUE(object.fitted) << object.error;
     double best_iou = 0.0;

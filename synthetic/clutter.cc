@@ -26,13 +26,16 @@ double FootprintRadius(const Superquadric& sq) {
 }  // namespace
 
 std::vector<Superquadric> RandomClutter(std::mt19937_64& rng, const ClutterOptions& options) {
-  if (options.num_objects < 1 || options.candidates < 1 || !(options.min_gap_m >= 0.0) ||
-      !(options.max_gap_m >= options.min_gap_m)) {
-    throw std::invalid_argument(
-        "RandomClutter(): need num_objects >= 1, candidates >= 1 and 0 <= min_gap_m <= "
-        "max_gap_m; got num_objects = " +
-        std::to_string(options.num_objects) + ".");
-  }
+  const auto fail = [](const std::string& field, double value, const std::string& rule) {
+    throw std::invalid_argument("RandomClutter(): " + field + " = " + std::to_string(value) +
+                                "; it must be " + rule + ".");
+  };
+  if (options.num_objects < 1) fail("num_objects", options.num_objects, ">= 1");
+  if (options.candidates < 1) fail("candidates", options.candidates, ">= 1");
+  if (!(options.min_gap_m >= 0.0) || !std::isfinite(options.min_gap_m))
+    fail("min_gap_m", options.min_gap_m, ">= 0 and finite");
+  if (!(options.max_gap_m >= options.min_gap_m) || !std::isfinite(options.max_gap_m))
+    fail("max_gap_m", options.max_gap_m, "finite and at least min_gap_m");
   std::uniform_real_distribution<double> gap(options.min_gap_m, options.max_gap_m);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   std::vector<Superquadric> placed;

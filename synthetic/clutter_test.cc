@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace sqgrasp {
 namespace {
@@ -47,7 +48,12 @@ TEST(RandomClutter, IsDeterministicAndRejectsBadOptions) {
   EXPECT_THROW(RandomClutter(a, options), std::invalid_argument);
   options = ClutterOptions();
   options.max_gap_m = -1.0;
-  EXPECT_THROW(RandomClutter(a, options), std::invalid_argument);
+  try {
+    RandomClutter(a, options);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_gap_m"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

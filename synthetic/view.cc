@@ -207,6 +207,30 @@ Superquadric RandomRestingSuperquadric(std::mt19937_64& rng, const RandomShapeOp
   return Superquadric(semi_axes, e1, e2, X_WO);
 }
 
+Superquadric StandingSuperquadric(double x, double y, const Eigen::Vector3d& semi_axes, double e1,
+                                  double e2, double yaw) {
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = RotationZ(yaw);
+  X_WO.translation() = Eigen::Vector3d(x, y, semi_axes.z());
+  return Superquadric(semi_axes, e1, e2, X_WO);
+}
+
+Eigen::Isometry3d LookAtCamera(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W) {
+  const Eigen::Vector3d forward = target_W - eye_W;
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ());
+  if (!(right.norm() > 1e-9 * std::max(forward.norm(), 1.0))) {
+    throw std::invalid_argument(
+        "LookAtCamera(): the line of sight is zero or vertical; move the eye off the vertical "
+        "through the target.");
+  }
+  const Eigen::Vector3d z_C = forward.normalized();
+  const Eigen::Vector3d x_C = right.normalized();
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() << x_C, z_C.cross(x_C), z_C;
+  X_WC.translation() = eye_W;
+  return X_WC;
+}
+
 Eigen::Isometry3d RandomCameraPose(std::mt19937_64& rng, const Eigen::Vector3d& target_W,
                                    const CameraPlacementOptions& options) {
   CheckCameraOptions(options, target_W);

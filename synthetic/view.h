@@ -28,6 +28,17 @@ struct RandomShapeOptions {
 Superquadric RandomRestingSuperquadric(std::mt19937_64& rng,
                                        const RandomShapeOptions& options = {});
 
+/// A superquadric standing upright (a3 vertical) on the table z = 0 of W,
+/// centred above (x, y), turned by `yaw` about the vertical.
+/// @throws std::invalid_argument for invalid semi-axes or exponents.
+Superquadric StandingSuperquadric(double x, double y, const Eigen::Vector3d& semi_axes, double e1,
+                                  double e2, double yaw = 0.0);
+
+/// Pose X_WC of a camera at eye_W looking at target_W (C: +z optical axis,
+/// +x horizontal to the right, +y down), for scenes on the table z = 0.
+/// @throws std::invalid_argument when the line of sight is vertical or zero.
+Eigen::Isometry3d LookAtCamera(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W);
+
 /// Camera placement around a target (DESIGN.md §7).
 struct CameraPlacementOptions {
   double min_distance_m = 0.6;

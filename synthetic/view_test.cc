@@ -269,5 +269,26 @@ TEST(RenderView, ThrowsForBadInput) {
               testing::ThrowsMessage<std::invalid_argument>(testing::HasSubstr("in front")));
 }
 
+TEST(LookAtCamera, LooksAtTheTargetWithXHorizontalAndYDown) {
+  const Eigen::Vector3d eye(-0.5, 0.2, 0.6), target(0.1, 0.0, 0.05);
+  const Eigen::Isometry3d X_WC = LookAtCamera(eye, target);
+  EXPECT_TRUE(X_WC.linear().isUnitary(1e-12));
+  EXPECT_NEAR(X_WC.linear().determinant(), 1.0, 1e-12);
+  EXPECT_LT((X_WC.inverse() * target).head<2>().norm(), 1e-12);  // on the optical axis
+  EXPECT_GT((X_WC.inverse() * target).z(), 0.0);                 // in front
+  EXPECT_NEAR(X_WC.linear().col(0).z(), 0.0, 1e-12);             // x horizontal
+  EXPECT_LT(X_WC.linear().col(1).z(), 0.0);                      // y points down
+  EXPECT_THROW(LookAtCamera(Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::Zero()),
+               std::invalid_argument);
+}
+
+TEST(StandingSuperquadric, RestsOnTheTableAtItsPosition) {
+  const Superquadric sq =
+      StandingSuperquadric(0.1, -0.2, Eigen::Vector3d(0.03, 0.04, 0.05), 0.5, 1.0, 0.3);
+  EXPECT_NEAR(-sq.Support(-Eigen::Vector3d::UnitZ()), 0.0, 1e-9);
+  EXPECT_NEAR(sq.Support(Eigen::Vector3d::UnitZ()), 0.10, 1e-9);
+  EXPECT_EQ(sq.center_W().head<2>(), Eigen::Vector2d(0.1, -0.2));
+}
+
 }  // namespace
 }  // namespace sqgrasp
