@@ -37,11 +37,13 @@ test: build
 
 # The result goes into the build directory, so the work tree stays clean.
 demo: build
-	$(BUILD_DIR)/bin/sqgrasp demo -o $(BUILD_DIR)/demo.json
+	$(BUILD_DIR)/bin/sqgrasp demo -o $(BUILD_DIR)/demo.json --html $(BUILD_DIR)/demo.html
 
 bench: build
 	@mkdir -p $(BUILD_DIR)/bench
 	$(BUILD_DIR)/bin/sqgrasp-bench-segment --fit -o $(BUILD_DIR)/bench/segment.json
+	$(BUILD_DIR)/bin/sqgrasp-bench-plan --benchmark_out=$(BUILD_DIR)/bench/plan.json \
+	  --benchmark_out_format=json
 	$(BUILD_DIR)/bin/sqgrasp-bench-fit -o $(BUILD_DIR)/bench/fit.json
 
 # Fuzzes the PCD/PLY readers in build-fuzz/ (clang-14, ASan + UBSan).

@@ -1,6 +1,6 @@
-add_executable(sqgrasp sqgrasp_main.cc cli_io.cc)
+add_executable(sqgrasp sqgrasp_main.cc cli_io.cc plan_io.cc)
 target_link_libraries(sqgrasp PRIVATE sqgrasp::pipeline sqgrasp::fitting sqgrasp::perception
-    sqgrasp::synthetic
+    sqgrasp::synthetic sqgrasp::grasp sqgrasp::viewer
     nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_options(sqgrasp PRIVATE ${SQGRASP_WARNINGS})
 target_compile_definitions(sqgrasp PRIVATE SQGRASP_VERSION="${PROJECT_VERSION}")
@@ -9,7 +9,7 @@ install(TARGETS sqgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Runs the built binary in a scratch directory, as a user would.
 sqgrasp_test(apps_test SOURCES cli_test.cc DEPS nlohmann_json::nlohmann_json Eigen3::Eigen PNG::PNG
-    sqgrasp::perception)
+    sqgrasp::perception sqgrasp::synthetic)
 if(BUILD_TESTING)
   target_compile_definitions(apps_test PRIVATE SQGRASP_CLI="$<TARGET_FILE:sqgrasp>")
   add_dependencies(apps_test sqgrasp)

@@ -17,6 +17,7 @@
 #include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -24,6 +25,8 @@
 
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/internal/png_test_writer.h"
+#include "sqgrasp/synthetic/depth_camera.h"
+#include "sqgrasp/synthetic/view.h"
 
 namespace sqgrasp {
 namespace {
@@ -304,6 +307,8 @@ TEST_F(CliTest, ObjectOnlyRejectsSceneOptions) {
                    "drop --object-only");
   ExpectUsageError({"fit", input, "--object-only", "--segmentation", "euclidean"},
                    "drop --object-only");
+  ExpectUsageError({"fit", input, "--object-only", "--min-object-points", "500"},
+                   "drop --object-only");
 }
 
 TEST_F(CliTest, SegmentRejectsBadModeAndCrop) {
@@ -505,17 +510,208 @@ TEST_F(CliTest, TopLevelHelpListsCommandsAndVersion) {
 
 TEST_F(CliTest, NoCommandExitsTwo) { ExpectUsageError({}, "sqgrasp: "); }
 
-TEST_F(CliTest, DemoWritesJsonToCurrentDirectory) {
+// The grasps of a sqgrasp/1 plan document: consistent poses, ranks, widths.
+void ExpectConsistentGrasps(const Json& doc, double max_opening_m) {
+  const Json& grasps = doc.at("grasps");
+  std::map<int, int> per_object;
+  for (std::size_t r = 0; r < grasps.size(); ++r) {
+    const Json& g = grasps[r];
+    EXPECT_EQ(g.at("rank"), static_cast<int>(r) + 1);
+    if (r > 0) {
+      EXPECT_LE(g.at("score").get<double>(), grasps[r - 1].at("score").get<double>());
+    }
+    EXPECT_GT(g.at("width_m").get<double>(), 0.0);
+    EXPECT_LE(g.at("width_m").get<double>(), max_opening_m + 1e-12);
+    EXPECT_TRUE(g.at("reachability").is_null());
+    const Json& q = g.at("orientation_wxyz");
+    const Eigen::Quaterniond quat(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(),
+                                  q[3].get<double>());
+    EXPECT_NEAR(quat.norm(), 1.0, 1e-9);
+    // The approach is the pose's z axis; the pre-grasp is 5 cm back along it.
+    const Eigen::Vector3d z = quat.toRotationMatrix().col(2);
+    Eigen::Vector3d approach, position, pregrasp;
+    for (int k = 0; k < 3; ++k) {
+      approach[k] = g.at("approach")[k].get<double>();
+      position[k] = g.at("position_m")[k].get<double>();
+      pregrasp[k] = g.at("pregrasp_position_m")[k].get<double>();
+    }
+    EXPECT_LT((approach - z).norm(), 1e-9);
+    EXPECT_LT((pregrasp - (position - 0.05 * approach)).norm(), 1e-9);
+    ++per_object[g.at("object_id").get<int>()];
+  }
+  int listed = 0;
+  for (const Json& object : doc.at("objects")) {
+    const int id = object.at("id").get<int>();
+    EXPECT_GE(object.at("num_grasps").get<int>(), per_object[id]);
+    EXPECT_EQ(object.at("num_grasps").get<int>() == 0, object.at("no_grasp_reason").is_string());
+    listed += per_object[id];
+  }
+  EXPECT_EQ(listed, static_cast<int>(grasps.size()));
+}
+
+TEST_F(CliTest, DemoWritesJsonAndViewerToCurrentDirectory) {
   const CliRun run = Run({"demo"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.out, "");
   EXPECT_THAT(run.err, HasSubstr("IoU"));
+  EXPECT_THAT(run.err, HasSubstr("pick first"));
   EXPECT_THAT(run.err, HasSubstr("demo.json"));
+  EXPECT_THAT(run.err, HasSubstr("demo.html"));
   ASSERT_TRUE(fs::exists(dir_ / "demo.json"));
+  ASSERT_TRUE(fs::exists(dir_ / "demo.html"));
   const Json doc = Json::parse(ReadFile(dir_ / "demo.json"));
   EXPECT_EQ(doc.at("schema"), "sqgrasp/1");
-  EXPECT_TRUE(doc.contains("table"));
-  ASSERT_EQ(doc.at("objects").size(), 1u);
+  EXPECT_EQ(doc.at("frame"), "world");
+  // The world frame is the table's: its normal is +z and it passes through z = 0.
+  EXPECT_NEAR(doc["table"]["normal"][2].get<double>(), 1.0, 0.01);
+  EXPECT_NEAR(doc["table"]["offset_m"].get<double>(), 0.0, 0.01);
+  ASSERT_EQ(doc.at("objects").size(), 5u);
+  for (const Json& object : doc["objects"]) {
+    EXPECT_GT(object.at("num_grasps").get<int>(), 0) << object.dump();
+  }
+  ExpectConsistentGrasps(doc, 0.08);
+  EXPECT_FALSE(doc.at("pick_first").is_null());
+  for (const Json& g : doc["grasps"]) {
+    EXPECT_GT(g.at("position_m")[2].get<double>(), 0.0);  // above the table
+    EXPECT_LE(g.at("approach")[2].get<double>(), 1e-9);   // never from below
+  }
+  const std::string page = ReadFile(dir_ / "demo.html");
+  EXPECT_THAT(page, HasSubstr("sqgrasp-status"));
+  // Self-contained: no script, style or image is fetched.
+  EXPECT_EQ(page.find("<script src"), std::string::npos);
+  EXPECT_EQ(page.find("<link"), std::string::npos);
+  EXPECT_EQ(page.find("<img"), std::string::npos);
+}
+
+// `make demo`'s page, opened in headless Chromium (software WebGL): it must
+// reach "ready" with the five objects and their best grasps drawn.
+TEST_F(CliTest, DemoPageRendersInChromium) {
+  const std::string chromium = "/usr/bin/chromium";
+  if (!fs::exists(chromium)) {
+    GTEST_SKIP() << chromium << " not found: install chromium (scripts/install-deps.sh)";
+  }
+  ASSERT_EQ(Run({"demo"}).exit_code, 0);
+  const std::string command =
+      "timeout -k 5 90 " + chromium +
+      " --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
+      " --user-data-dir=" +
+      Quote((dir_ / "profile").string()) +
+      " --no-first-run --disable-extensions --disable-dev-shm-usage --mute-audio"
+      " --window-size=800,600 --virtual-time-budget=5000 --dump-dom " +
+      Quote("file://" + (dir_ / "demo.html").string()) + " >" +
+      Quote((dir_ / "dom.html").string()) + " 2>/dev/null </dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const std::string dom = ReadFile(dir_ / "dom.html");
+  EXPECT_THAT(dom, HasSubstr("data-status=\"ready\""));
+  EXPECT_THAT(dom, Not(HasSubstr("data-status=\"error")));
+  EXPECT_THAT(dom, HasSubstr("data-drawn-superquadrics=\"5\""));
+  EXPECT_THAT(dom, HasSubstr("data-drawn-grasps=\"5\""));
+}
+
+// A rendered scene (organised 640x480 without NaNs is not needed: the
+// valid pixels only) with a box too wide for the hand and a can.
+std::vector<Eigen::Vector3d> WideBoxAndCan() {
+  const std::vector<Superquadric> objects = {
+      StandingSuperquadric(0.0, -0.1, {0.07, 0.065, 0.05}, 0.1, 0.1, 0.2),
+      StandingSuperquadric(0.0, 0.12, {0.03, 0.03, 0.05}, 0.1, 1.0)};
+  const Eigen::Isometry3d X_WC =
+      LookAtCamera(Eigen::Vector3d(-0.55, 0.0, 0.55), Eigen::Vector3d(0, 0, 0.04));
+  std::mt19937_64 rng(4);
+  return RenderDepthImage(objects, X_WC, {}, rng).points_C;
+}
+
+TEST_F(CliTest, PlanKeepsAnUngraspableObjectWithItsReason) {
+  const std::string input = WritePcd("scene.pcd", WideBoxAndCan());
+  const CliRun run = Run({"plan", input, "-o", "plan.json", "--top", "3"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "");
+  const Json doc = Json::parse(ReadFile(dir_ / "plan.json"));
+  EXPECT_EQ(doc.at("frame"), "camera");
+  ASSERT_EQ(doc.at("objects").size(), 2u);
+  int without = 0;
+  for (const Json& object : doc["objects"]) {
+    if (object.at("num_grasps").get<int>() == 0) {
+      ++without;
+      EXPECT_THAT(object.at("no_grasp_reason").get<std::string>(),
+                  HasSubstr("wider than the gripper's maximum opening"));
+    }
+  }
+  EXPECT_EQ(without, 1);
+  EXPECT_LE(doc["grasps"].size(), 3u);
+  EXPECT_GE(doc["grasps"].size(), 1u);
+  ExpectConsistentGrasps(doc, 0.08);
+  EXPECT_EQ(doc["pick_first"]["object_id"], doc["grasps"][0]["object_id"]);
+
+  // A wider gripper from a YAML file grasps both.
+  std::ofstream(dir_ / "wide.yaml") << "name: wide\nmax_opening_m: 0.18\nfinger_depth_m: 0.06\n"
+                                       "finger_width_m: 0.02\nfinger_thickness_m: 0.01\n"
+                                       "palm_size_m: [0.06, 0.25, 0.06]\n"
+                                       "tcp_from_fingertip_m: 0.01\n";
+  const CliRun wide = Run({"plan", input, "--gripper", "wide.yaml"});
+  ASSERT_EQ(wide.exit_code, 0) << wide.err;
+  const Json wide_doc = Json::parse(wide.out);
+  EXPECT_EQ(wide_doc["gripper"]["name"], "wide");
+  for (const Json& object : wide_doc["objects"]) EXPECT_GT(object["num_grasps"].get<int>(), 0);
+  ExpectConsistentGrasps(wide_doc, 0.18);
+}
+
+TEST_F(CliTest, PlanCameraPoseMovesEveryPoseIntoTheWorld) {
+  const std::string input = WritePcd("scene.pcd", WideBoxAndCan());
+  const CliRun camera = Run({"plan", input, "--top", "2"});
+  // 90° about z (w = x = 0, y = 0, z = 1 for 180°): use 180° about z so that
+  // the quaternion is exact, and a translation with negative numbers.
+  const CliRun world =
+      Run({"plan", input, "--top", "2", "--camera-pose", "0.5", "-0.2", "0.8", "0", "0", "0", "1"});
+  ASSERT_EQ(camera.exit_code, 0) << camera.err;
+  ASSERT_EQ(world.exit_code, 0) << world.err;
+  const Json c = Json::parse(camera.out), w = Json::parse(world.out);
+  EXPECT_EQ(w.at("frame"), "world");
+  ASSERT_EQ(c["grasps"].size(), w["grasps"].size());
+  ASSERT_FALSE(c["grasps"].empty());
+  for (std::size_t r = 0; r < c["grasps"].size(); ++r) {
+    const Json& pc = c["grasps"][r]["position_m"];
+    const Json& pw = w["grasps"][r]["position_m"];
+    EXPECT_NEAR(pw[0].get<double>(), 0.5 - pc[0].get<double>(), 1e-9);
+    EXPECT_NEAR(pw[1].get<double>(), -0.2 - pc[1].get<double>(), 1e-9);
+    EXPECT_NEAR(pw[2].get<double>(), 0.8 + pc[2].get<double>(), 1e-9);
+    EXPECT_NEAR(w["grasps"][r]["approach"][2].get<double>(),
+                c["grasps"][r]["approach"][2].get<double>(), 1e-9);
+  }
+  const double nc = c["table"]["normal"][0].get<double>();
+  EXPECT_NEAR(w["table"]["normal"][0].get<double>(), -nc, 1e-9);
+}
+
+TEST_F(CliTest, PlanWritesTheViewerPage) {
+  const std::string input = WritePcd("scene.pcd", WideBoxAndCan());
+  const CliRun run = Run({"plan", input, "-o", "plan.json", "--html", "view.html"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("view.html"));
+  const std::string page = ReadFile(dir_ / "view.html");
+  EXPECT_THAT(page, HasSubstr("<html"));
+  EXPECT_THAT(page, HasSubstr("OrbitControls"));
+  EXPECT_GT(page.size(), 500000u);  // three.js is inlined
+}
+
+TEST_F(CliTest, PlanRejectsBadOptionsWithoutWritingFiles) {
+  const std::string input = WritePcd("scene.pcd", WideBoxAndCan());
+  const std::vector<std::string> out = {"-o", "plan.json", "--html", "view.html"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {"plan", input});
+    args.insert(args.end(), out.begin(), out.end());
+    return args;
+  };
+  ExpectUsageError(with({"--gripper", "barrett"}), "neither a built-in gripper");
+  std::ofstream(dir_ / "bad.yaml") << "max_opening_m: 0.08\nfinger_depth: 0.05\n";
+  ExpectUsageError(with({"--gripper", "bad.yaml"}), "unknown key 'finger_depth'");
+  fs::remove(dir_ / "bad.yaml");
+  ExpectUsageError(with({"--camera-pose", "0", "0", "0", "1", "0", "0"}), "--camera-pose");
+  ExpectUsageError(with({"--camera-pose", "0", "0", "0", "0.5", "0", "0", "0"}), "has norm 0.5");
+  ExpectUsageError(with({"--top", "-1"}), "--top is -1");
+  ExpectUsageError(with({"--friction", "0"}), "friction_coefficient is 0");
+  ExpectUsageError(with({"--score", "best"}), "unknown --score 'best'");
+  ExpectUsageError(with({"--min-object-points", "0"}), "--min-object-points is 0");
+  ExpectUsageError({"plan", "missing.pcd", "-o", "plan.json"}, "missing.pcd");
+  ExpectUsageError({"plan", input, "--html", "nodir/view.html"}, "nodir");
 }
 
 }  // namespace

@@ -22,15 +22,20 @@
 #include <vector>
 
 #include "sqgrasp/apps/cli_io.h"
+#include "sqgrasp/apps/plan_io.h"
 #include "sqgrasp/fitting/fit.h"
 #include "sqgrasp/geometry/metrics.h"
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/depth_io.h"
+#include "sqgrasp/perception/internal/atomic_file.h"
 #include "sqgrasp/perception/segmentation.h"
+#include "sqgrasp/pipeline/planner.h"
 #include "sqgrasp/pipeline/scene.h"
+#include "sqgrasp/synthetic/depth_camera.h"
 #include "sqgrasp/synthetic/view.h"
+#include "sqgrasp/viewer/html_view.h"
 
 #ifndef SQGRASP_VERSION
 #define SQGRASP_VERSION "unknown"
@@ -46,7 +51,6 @@ constexpr int kExitUsage = 2;
 // The demo: seed of the camera placement and the noise, and
 // the depth noise of DESIGN.md §7's reference figures.
 constexpr unsigned kDemoSeed = 7;
-constexpr double kDemoDepthNoiseM = 0.002;
 
 using Clock = std::chrono::steady_clock;
 
@@ -67,6 +71,7 @@ struct SceneArgs {
   std::string segmentation = "touching";
   std::vector<double> crop;
   std::uint64_t seed = 0;
+  int min_object_points = SegmentationOptions().min_object_points;
 };
 
 struct FitArgs {
@@ -90,6 +95,21 @@ struct SegmentArgs {
 
 struct DemoArgs {
   std::string output = "demo.json";
+  std::string html = "demo.html";
+};
+
+struct PlanArgs {
+  std::string input;
+  SceneArgs scene;
+  std::string gripper = "franka";
+  std::vector<double> camera_pose;
+  int top = 5;
+  int top_overall = 0;
+  double friction = 0.5;
+  std::string score = "normalized";
+  int threads = 0;
+  std::string output;
+  std::string html;
 };
 
 // Only what the user passed overrides the library's defaults (fitting/fit.h).
@@ -157,6 +177,11 @@ SegmentationOptions BuildSegmentationOptions(const SceneArgs& args) {
     options.crop_box = CropBox{min_m, max_m};
   }
   options.seed = args.seed;
+  if (args.min_object_points < 1) {
+    throw UsageError("--min-object-points is " + std::to_string(args.min_object_points) +
+                     ", pass a positive count (stereo cameras: about 1000)");
+  }
+  options.min_object_points = args.min_object_points;
   options.Validate();
   return options;
 }
@@ -181,6 +206,11 @@ void AddSceneOptions(CLI::App* command, SceneArgs* args, const std::string& mode
       ->delimiter(',')
       ->type_name("XMIN YMIN ZMIN XMAX YMAX ZMAX");
   command->add_option("--seed", args->seed, "Seed of the table RANSAC.")->capture_default_str();
+  command
+      ->add_option("--min-object-points", args->min_object_points,
+                   "Smaller segments are not objects (raise it for stereo cameras, whose "
+                   "matching leaves floating blobs).")
+      ->capture_default_str();
 }
 
 Json BoundsJson(const Eigen::AlignedBox3d& box) {
@@ -250,9 +280,11 @@ int RunSegment(const SegmentArgs& args) {
 }
 
 int RunFitObject(const FitArgs& args) {
-  if (!args.scene.crop.empty() || args.scene.seed != 0 || args.scene.segmentation != "touching") {
-    throw UsageError("--crop, --seed and --segmentation apply to scenes, INPUT '" + args.input +
-                     "' is fitted whole with --object-only; drop them or drop --object-only");
+  if (!args.scene.crop.empty() || args.scene.seed != 0 || args.scene.segmentation != "touching" ||
+      args.scene.min_object_points != SegmentationOptions().min_object_points) {
+    throw UsageError(
+        "--crop, --seed, --segmentation and --min-object-points apply to scenes, INPUT '" +
+        args.input + "' is fitted whole with --object-only; drop them or drop --object-only");
   }
   FitOptions options = BuildFitOptions(args);
   if (!args.output.empty()) CheckOutputPath(args.output);
@@ -330,81 +362,150 @@ int RunFit(const FitArgs& args) {
   return args.object_only ? RunFitObject(args) : RunFitScene(args);
 }
 
-// The fitted semi-axes reordered to the true axes they are most parallel to,
-// so the demo's rows compare like with like (a fit may name its axes in
-// another order).
-Eigen::Vector3d SemiAxesAlongTrueAxes(const Superquadric& truth, const Superquadric& fit) {
-  const Eigen::Matrix3d R_TF = truth.X_WO().rotation().transpose() * fit.X_WO().rotation();
-  std::array<int, 3> order = {0, 1, 2};
-  std::array<int, 3> best = order;
-  double best_alignment = -1.0;
-  do {
-    double alignment = 0.0;
-    for (int i = 0; i < 3; ++i) alignment += std::abs(R_TF(i, order[i]));
-    if (alignment > best_alignment) {
-      best_alignment = alignment;
-      best = order;
-    }
-  } while (std::next_permutation(order.begin(), order.end()));
-  return {fit.semi_axes()(best[0]), fit.semi_axes()(best[1]), fit.semi_axes()(best[2])};
+// A plan's outputs: the JSON document (to -o or stdout) and the HTML page.
+// Both are rendered before either is written, so a failure (e.g. no
+// three.js) leaves no file behind.
+void EmitPlan(const PlanResult& plan, const PlannerOptions& options, const OutputFrame& frame,
+              int top_overall, const std::vector<Eigen::Vector3d>& points,
+              const Eigen::Vector3d& sensor_origin, const std::string& title,
+              const std::string& output, const std::string& html) {
+  const Json document = PlanDocument(plan, options, frame, top_overall);
+  std::string page;
+  if (!html.empty()) {
+    page = RenderViewerHtml(PlanViewerScene(plan, options, points, sensor_origin, frame, title));
+  }
+  EmitDocument(document, output);
+  if (!html.empty()) internal::WriteFileAtomically("sqgrasp", html, page);
 }
 
+PlannerOptions BuildPlannerOptions(const PlanArgs& args) {
+  PlannerOptions options;
+  options.scene.segmentation = BuildSegmentationOptions(args.scene);
+  options.gripper = LoadGripper(args.gripper);
+  if (args.top < 0) {
+    throw UsageError("--top is " + std::to_string(args.top) +
+                     ", pass 0 (all) or the number of grasps to keep per object");
+  }
+  if (args.top_overall < 0) {
+    throw UsageError("--top-overall is " + std::to_string(args.top_overall) +
+                     ", pass 0 (all) or the number of grasps to list");
+  }
+  if (args.threads < 0) {
+    throw UsageError("--threads is " + std::to_string(args.threads) +
+                     ", pass 0 (all cores) or a positive count");
+  }
+  options.top_per_object = args.top;
+  options.scene.num_threads = args.threads;
+  options.grasp.friction_coefficient = args.friction;
+  if (args.score == "normalized") {
+    options.grasp.formula = ScoreFormula::kNormalized;
+  } else if (args.score == "thesis") {
+    options.grasp.formula = ScoreFormula::kThesis;
+  } else {
+    throw UsageError("unknown --score '" + args.score + "', use normalized or thesis");
+  }
+  options.Validate();
+  return options;
+}
+
+int RunPlan(const PlanArgs& args) {
+  const PlannerOptions options = BuildPlannerOptions(args);
+  OutputFrame frame;
+  if (!args.camera_pose.empty()) frame.X_WC = ParseCameraPose(args.camera_pose);
+  if (!args.output.empty()) CheckOutputPath(args.output);
+  if (!args.html.empty()) CheckOutputPath(args.html);
+
+  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
+  const Planner planner(options);
+  const PlanResult plan = planner.Plan(cloud.points, cloud.sensor_origin);
+  WarnWithoutTable("plan", plan.scene.segmentation, args.input);
+  EmitPlan(plan, options, frame, args.top_overall, cloud.points, cloud.sensor_origin,
+           "sqgrasp plan " + args.input, args.output, args.html);
+  int graspable = 0;
+  for (const PlannedObject& object : plan.objects) graspable += object.num_grasps > 0;
+  std::fprintf(stderr,
+               "sqgrasp plan: %zu objects, %d graspable, %zu grasps listed, in %.1f ms "
+               "(perception %.1f, fitting %.1f, grasps %.1f)%s%s\n",
+               plan.objects.size(), graspable, plan.ranking.size(), plan.total_ms,
+               plan.scene.perception_ms, plan.scene.fitting_ms, plan.grasps_ms,
+               args.html.empty() ? "" : "; viewer in ", args.html.c_str());
+  return kExitSuccess;
+}
+
+// The demo: the bundled synthetic scene (synthetic/depth_camera.h), seen by
+// a 640x480 depth camera, planned with the default options and the Franka
+// hand, output in the table's world frame.
 int RunDemo(const DemoArgs& args) {
   if (!args.output.empty()) CheckOutputPath(args.output);
-
+  if (!args.html.empty()) CheckOutputPath(args.html);
+  const DemoScene demo = MakeDemoScene();
   std::mt19937_64 rng(kDemoSeed);
-  // The bundled object: a can-like superquadric (radius 35 mm, height 120 mm)
-  // standing on the table z = 0 of the world frame.
-  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
-  X_WO.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  X_WO.translation() = Eigen::Vector3d(0.0, 0.0, 0.06);
-  const Superquadric truth_W(Eigen::Vector3d(0.035, 0.035, 0.06), 0.25, 1.0, X_WO);
-  const Eigen::Isometry3d X_WC = RandomCameraPose(rng, truth_W.center_W());
-  ViewOptions view_options;
-  view_options.depth_noise_m = kDemoDepthNoiseM;
-  const SyntheticView view = RenderView({truth_W}, X_WC, view_options, rng);
+  const DepthImage image = RenderDepthImage(demo.objects_W, demo.X_WC, {}, rng);
 
-  const Clock::time_point start = Clock::now();
-  FitOptions options;
-  options.table = view.table_C;
-  TimingMs timing;
-  const FitResult fit = FitSuperquadric(view.points_C, options);
-  timing.fitting = MillisecondsSince(start);
-  Json objects = Json::array();
-  objects.push_back(ObjectJson(1, static_cast<int>(view.points_C.size()), fit));
-  timing.total = MillisecondsSince(start);
-
-  const Superquadric& truth_C = view.objects_C.front();
-  const double iou = VolumetricIoU(truth_C, fit.superquadric);
-  const Eigen::Vector3d true_mm = truth_C.semi_axes() * 1000.0;
-  const Eigen::Vector3d fitted_mm = SemiAxesAlongTrueAxes(truth_C, fit.superquadric) * 1000.0;
-  const double distance_m = (X_WC.translation() - truth_W.center_W()).norm();
+  const PlannerOptions options;
+  const Planner planner(options);
+  const PlanResult plan = planner.Plan(image.points_C, Eigen::Vector3d::Zero());
+  OutputFrame frame;
+  frame.X_WC = demo.X_WC;
+  EmitPlan(plan, options, frame, 0, image.points_C, Eigen::Vector3d::Zero(),
+           "sqgrasp demo: five objects on a table", args.output, args.html);
 
   std::fprintf(stderr,
-               "sqgrasp demo: a synthetic can on a table (camera seed %u) seen from %.2f m, %zu "
-               "points, "
-               "depth noise %.1f mm; default fit options with the table plane\n",
-               kDemoSeed, distance_m, view.points_C.size(), kDemoDepthNoiseM * 1000.0);
-  std::fprintf(stderr, "  %-8s %9s %9s %9s %7s %7s\n", "", "a1 [mm]", "a2 [mm]", "a3 [mm]", "e1",
-               "e2");
-  std::fprintf(stderr, "  %-8s %9.1f %9.1f %9.1f %7.2f %7.2f\n", "true", true_mm.x(), true_mm.y(),
-               true_mm.z(), truth_C.e1(), truth_C.e2());
-  std::fprintf(stderr, "  %-8s %9.1f %9.1f %9.1f %7.2f %7.2f\n", "fitted", fitted_mm.x(),
-               fitted_mm.y(), fitted_mm.z(), fit.superquadric.e1(), fit.superquadric.e2());
-  std::fprintf(stderr,
-               "  volumetric IoU %.3f, RMS radial distance %.2f mm, fit %.2f ms (%s, %d "
-               "iterations)\n",
-               iou, fit.summary.rms_radial_m * 1000.0, fit.summary.time_ms,
-               ToString(fit.summary.termination), fit.summary.iterations);
-  std::fprintf(stderr,
-               "  (fitted semi-axes are listed along the true axes they align with; exponents "
-               "are in each model's own frame)\n");
-
-  EmitDocument(ResultDocument(view.table_C, objects, timing), args.output);
-  if (!args.output.empty()) {
-    std::fprintf(stderr, "sqgrasp demo: result (sqgrasp/1 JSON) written to %s\n",
-                 args.output.c_str());
+               "sqgrasp demo: %zu objects on a table, one 640x480 depth view (%zu points, "
+               "noise %.1f mm at 1 m) from %.2f m; gripper %s (opening %.3f m)\n",
+               demo.objects_W.size(), image.points_C.size(),
+               DepthImageOptions().depth_noise_at_1m_m * 1000.0,
+               (demo.X_WC.translation() - Eigen::Vector3d(0, 0, 0.03)).norm(),
+               options.gripper.name.c_str(), options.gripper.max_opening_m);
+  std::fprintf(stderr, "  %-3s %-18s %6s %22s %6s %7s %6s %9s %7s\n", "id", "true object", "IoU",
+               "fitted semi-axes [mm]", "grasps", "score", "width", "approach", "shift");
+  for (std::size_t k = 0; k < plan.objects.size(); ++k) {
+    const SceneObjectFit& fit = plan.scene.objects[k];
+    const PlannedObject& planned = plan.objects[k];
+    // The true object is the one whose centre is nearest the fitted centre.
+    std::size_t truth = 0;
+    double best_iou = 0.0;
+    if (fit.fitted) {
+      double nearest = 1e9;
+      for (std::size_t t = 0; t < image.objects_C.size(); ++t) {
+        const double d = (image.objects_C[t].center_W() - fit.fit.superquadric.center_W()).norm();
+        if (d < nearest) {
+          nearest = d;
+          truth = t;
+        }
+      }
+      best_iou = VolumetricIoU(image.objects_C[truth], fit.fit.superquadric);
+    }
+    const Eigen::Vector3d mm = fit.fitted
+                                   ? Eigen::Vector3d(fit.fit.superquadric.semi_axes() * 1000.0)
+                                   : Eigen::Vector3d::Zero();
+    char axes[64];
+    std::snprintf(axes, sizeof(axes), "%.0f %.0f %.0f", mm.x(), mm.y(), mm.z());
+    if (planned.grasps.empty()) {
+      std::fprintf(stderr, "  %-3u %-18s %6.2f %22s %6d  %s\n", fit.label, demo.names[truth],
+                   best_iou, axes, 0, planned.no_grasp_reason.c_str());
+      continue;
+    }
+    const Grasp& best = planned.grasps.front();
+    const Eigen::Vector3d approach_W = demo.X_WC.linear() * best.approach_W();
+    const double from_vertical_deg =
+        std::acos(std::clamp(-approach_W.z(), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+    std::fprintf(stderr, "  %-3u %-18s %6.2f %22s %6d %7.3f %6.3f %7.0f°  %5.3f\n", fit.label,
+                 demo.names[truth], best_iou, axes, planned.num_grasps, best.score, best.width_m,
+                 from_vertical_deg, best.shift_m);
   }
+  std::fprintf(stderr,
+               "  (grasps: admissible grasps found; score, width [m], approach angle from "
+               "vertical and shift [m] back from the centre are the best grasp's)\n");
+  if (plan.pick_first) {
+    std::fprintf(stderr, "  pick first: object %u\n", plan.scene.objects[*plan.pick_first].label);
+  }
+  std::fprintf(stderr,
+               "  time: %.1f ms (perception %.1f, fitting %.1f, grasps %.1f)\n"
+               "sqgrasp demo: wrote %s and %s (open it in a browser)\n",
+               plan.total_ms, plan.scene.perception_ms, plan.scene.fitting_ms, plan.grasps_ms,
+               args.output.empty() ? "the JSON to stdout" : args.output.c_str(),
+               args.html.empty() ? "no page" : args.html.c_str());
   return kExitSuccess;
 }
 
@@ -506,12 +607,73 @@ void AddSegmentCommand(CLI::App& app, SegmentArgs* args) {
 void AddDemoCommand(CLI::App& app, DemoArgs* args) {
   CLI::App* demo = app.add_subcommand(
       "demo",
-      "Render a synthetic single view of a superquadric on a table (fixed seed, 2 mm depth "
-      "noise), fit it with the default options and print true vs fitted parameters and the "
-      "volumetric IoU on stderr.");
+      "Render the built-in synthetic scene (a table and five objects: box, cylinder, ball, "
+      "a lying rounded box, a pinched shape; one 640x480 depth view with noise), plan grasps "
+      "for the Franka hand, print the objects and best grasps on stderr, and write the JSON "
+      "result and the HTML viewer.");
   demo->add_option("-o,--output", args->output, "Where to write the sqgrasp/1 JSON result.")
       ->type_name("FILE")
       ->capture_default_str();
+  demo->add_option("--html", args->html, "Where to write the viewer page (empty: none).")
+      ->type_name("FILE")
+      ->capture_default_str();
+}
+
+void AddPlanCommand(CLI::App& app, PlanArgs* args) {
+  CLI::App* plan = app.add_subcommand(
+      "plan",
+      "Plan parallel-jaw grasps on the objects of a scene: find the table, split the objects, "
+      "fit superquadrics and compute antipodal grasps from them, collision-checked against the "
+      "table, the other objects and the observed points; write the ranked grasps as sqgrasp/1 "
+      "JSON and optionally an HTML viewer.");
+  plan->add_option("INPUT", args->input,
+                   "Scene in the camera frame, metres: .pcd, .ply, or a 16-bit depth .png with "
+                   "--intrinsics.")
+      ->required()
+      ->type_name("FILE");
+  AddSceneOptions(plan, &args->scene, "--segmentation");
+  plan->add_option("--gripper", args->gripper,
+                   "Built-in gripper (franka, robotiq-2f85, pr2) or a YAML description "
+                   "(docs/grasps.md).")
+      ->type_name("NAME|FILE.yaml")
+      ->capture_default_str();
+  plan->add_option("--camera-pose", args->camera_pose,
+                   "Camera pose in the world frame (position in metres, unit quaternion w "
+                   "first); the output is then in the world frame, else in the camera's.")
+      ->expected(7)
+      ->allow_extra_args(false)
+      ->delimiter(',')
+      ->type_name("X Y Z QW QX QY QZ");
+  plan->add_option("--top", args->top, "Grasps kept per object, best first (0: all).")
+      ->capture_default_str();
+  plan->add_option("--top-overall", args->top_overall,
+                   "Grasps listed in all, best first, after the per-object cut (0: all).")
+      ->capture_default_str();
+  plan->add_option("--friction", args->friction,
+                   "Friction coefficient: contact normals must lie within atan(MU) of the "
+                   "closing line.")
+      ->type_name("MU")
+      ->capture_default_str();
+  plan->add_option("--score", args->score,
+                   "normalized (terms in [0, 1], weighted; docs/grasps.md) or thesis (eq. 5.11 "
+                   "as printed, for comparison).")
+      ->type_name("normalized|thesis")
+      ->capture_default_str();
+  plan->add_option("--threads", args->threads, "Threads for the objects (0: all cores).")
+      ->capture_default_str();
+  plan->add_option("-o,--output", args->output,
+                   "Write the JSON result to FILE (atomically) instead of stdout.")
+      ->type_name("FILE");
+  plan->add_option("--html", args->html,
+                   "Also write a self-contained viewer page (three.js inlined, no network).")
+      ->type_name("VIEW.html");
+  plan->footer(
+      "Examples:\n"
+      "  sqgrasp plan scene.pcd -o grasps.json --html grasps.html\n"
+      "  sqgrasp plan scene.pcd --gripper robotiq-2f85 --camera-pose 0.5 -0.2 0.8 0 1 0 0 "
+      "--top 3\n"
+      "Exit codes: 0 success (also when nothing is graspable), 2 bad input or usage, 1 internal "
+      "error.");
 }
 
 // The arguments in CLI11's reversed order. CLI11 takes "-0.5" for a value but
@@ -533,14 +695,16 @@ std::vector<std::string> ReversedArguments(int argc, char** argv) {
 std::string MessagePrefix(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "fit" || arg == "segment" || arg == "demo") return "sqgrasp " + arg + ": ";
+    if (arg == "fit" || arg == "segment" || arg == "demo" || arg == "plan") {
+      return "sqgrasp " + arg + ": ";
+    }
   }
   return "sqgrasp: ";
 }
 
 int Main(int argc, char** argv) {
   CLI::App app{
-      "sqgrasp: tables, objects and superquadric models (and, later, grasps) for unknown "
+      "sqgrasp: tables, objects, superquadric models and parallel-jaw grasps for unknown "
       "objects seen in one depth view.",
       "sqgrasp"};
   app.set_version_flag("--version", std::string("sqgrasp ") + SQGRASP_VERSION);
@@ -552,6 +716,8 @@ int Main(int argc, char** argv) {
   FitArgs fit_args;
   SegmentArgs segment_args;
   DemoArgs demo_args;
+  PlanArgs plan_args;
+  AddPlanCommand(app, &plan_args);
   AddFitCommand(app, &fit_args);
   AddSegmentCommand(app, &segment_args);
   AddDemoCommand(app, &demo_args);
@@ -568,6 +734,7 @@ int Main(int argc, char** argv) {
   }
 
   try {
+    if (app.got_subcommand("plan")) return RunPlan(plan_args);
     if (app.got_subcommand("fit")) return RunFit(fit_args);
     if (app.got_subcommand("segment")) return RunSegment(segment_args);
     if (app.got_subcommand("demo")) return RunDemo(demo_args);

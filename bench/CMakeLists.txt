@@ -34,3 +34,12 @@ target_compile_definitions(sqgrasp-bench-segment PRIVATE
     SQGRASP_SHARED_DATA_DIR="${SQGRASP_SHARED_DATA_DIR}")
 set_target_properties(sqgrasp-bench-segment PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
+  add_executable(sqgrasp-bench-plan plan_benchmark.cc)
+  target_link_libraries(sqgrasp-bench-plan PRIVATE sqgrasp::pipeline sqgrasp::synthetic
+      benchmark::benchmark)
+  target_compile_options(sqgrasp-bench-plan PRIVATE ${SQGRASP_WARNINGS})
+  set_target_properties(sqgrasp-bench-plan PROPERTIES
+      RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()

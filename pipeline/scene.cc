@@ -1,11 +1,9 @@
 #include "sqgrasp/pipeline/scene.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <chrono>
 #include <stdexcept>
+
+#include "sqgrasp/pipeline/internal/parallel.h"
 
 namespace sqgrasp {
 namespace {
@@ -79,19 +77,7 @@ SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
       out.error = e.what();
     }
   };
-  if (objects.size() < 2 || options.num_threads == 1) {
-    // No arena: starting TBB's workers costs milliseconds.
-    for (size_t k = 0; k < objects.size(); ++k) fit_one(k);
-  } else {
-    tbb::task_arena arena(options.num_threads > 0 ? options.num_threads
-                                                  : tbb::task_arena::automatic);
-    arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, objects.size(), 1),
-                        [&](const tbb::blocked_range<size_t>& range) {
-                          for (size_t k = range.begin(); k != range.end(); ++k) fit_one(k);
-                        });
-    });
-  }
+  internal::ForEachObject(objects.size(), options.num_threads, fit_one);
   const Clock::time_point fitted = Clock::now();
   result.perception_ms = MillisecondsBetween(start, segmented);
   result.fitting_ms = MillisecondsBetween(segmented, fitted);

@@ -23,6 +23,8 @@ readonly PACKAGES=(
   libtbb-dev
   libpng-dev
   libyaml-cpp-dev
+  libjs-three
+  chromium
   clang-format
   # scripts/fuzz.sh: libFuzzer, ASan and UBSan come with clang's runtime.
   clang-14

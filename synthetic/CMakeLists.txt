@@ -1,5 +1,5 @@
 sqgrasp_module(synthetic
-  SOURCES view.cc clutter.cc
+  SOURCES view.cc clutter.cc depth_camera.cc
   DEPS sqgrasp::geometry)
 
 sqgrasp_test(synthetic_test

@@ -1,0 +1,267 @@
+#include "sqgrasp/grasp/grasp.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sqgrasp/geometry/sampling.h"
+#include "sqgrasp/grasp/internal/grasp_checks_test.h"
+
+namespace sqgrasp {
+namespace {
+
+using Eigen::Vector3d;
+using ::testing::HasSubstr;
+
+constexpr double kPi = 3.14159265358979323846;
+const Plane kTable(Vector3d::UnitZ(), 0.0);
+const Vector3d kCamera(-0.6, 0.0, 0.5);
+
+// A superquadric standing upright on the table z = 0 at (x, y), turned by yaw.
+Superquadric Standing(double x, double y, const Vector3d& semi_axes, double e1, double e2,
+                      double yaw = 0.0) {
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
+  X_WO.translation() = Vector3d(x, y, semi_axes.z());
+  return Superquadric(semi_axes, e1, e2, X_WO);
+}
+
+// Observed points: the whole surface of every object, 4 mm apart, with 1 mm
+// of noise (a denser and harder obstacle set than one view gives).
+std::vector<Vector3d> SurfacePoints(const std::vector<Superquadric>& objects, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  std::vector<Vector3d> points;
+  for (const Superquadric& sq : objects) {
+    for (const Vector3d& p : SampleEqualDistance(sq, 0.004)) {
+      points.push_back(p + Vector3d(noise(rng), noise(rng), noise(rng)));
+    }
+  }
+  return points;
+}
+
+CollisionWorld World(const std::vector<Superquadric>& objects, const Plane& table = kTable) {
+  return CollisionWorld(objects, table, SurfacePoints(objects, 3), kCamera);
+}
+
+TEST(PlanObjectGrasps, EveryGraspMeetsTheInvariantsOnRandomClutter) {
+  std::mt19937_64 rng(21);
+  // One horizontal semi-axis at most 35 mm: every object fits the opening one way.
+  std::uniform_real_distribution<double> narrow(0.015, 0.035), axis(0.015, 0.05),
+      exponent(0.1, 1.9), yaw(-kPi, kPi);
+  const GripperSpec gripper = GripperPreset("franka");
+  const GraspOptions options;
+  int checked = 0, objects_with_grasps = 0;
+  for (int scene = 0; scene < 8; ++scene) {
+    std::vector<Superquadric> objects;
+    for (int i = 0; i < 4; ++i) {
+      objects.push_back(Standing(0.12 * (i % 2), 0.12 * (i / 2),
+                                 {narrow(rng), axis(rng), axis(rng)}, exponent(rng), exponent(rng),
+                                 yaw(rng)));
+    }
+    const CollisionWorld world = World(objects);
+    for (int k = 0; k < static_cast<int>(objects.size()); ++k) {
+      const ObjectGrasps result = PlanObjectGrasps(world, k, gripper, options);
+      objects_with_grasps += !result.grasps.empty();
+      for (std::size_t g = 0; g < result.grasps.size(); ++g) {
+        const Grasp& grasp = result.grasps[g];
+        EXPECT_TRUE(internal::GraspMeetsInvariants(grasp, objects[k], kTable, gripper, options));
+        if (g > 0) {
+          EXPECT_LE(grasp.score, result.grasps[g - 1].score);
+        }
+        EXPECT_GE(grasp.score, 0.0);
+        EXPECT_LE(grasp.score, 1.0);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 400);
+  // Objects are 12 cm apart and fit the opening: nearly all are graspable.
+  EXPECT_GE(objects_with_grasps, 30);
+}
+
+TEST(PlanObjectGrasps, UprightBoxIsClosedAcrossItsSmallerHorizontalSide) {
+  for (const double yaw : {0.0, 0.7, -1.2}) {
+    // 5 cm across x, 9 cm across y (too wide), 12 cm tall.
+    const Superquadric box = Standing(0.0, 0.0, {0.025, 0.045, 0.06}, 0.1, 0.1, yaw);
+    const CollisionWorld world = World({box});
+    const ObjectGrasps result = PlanObjectGrasps(world, 0, GripperPreset("franka"));
+    ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+    const Vector3d x_axis = box.X_WO().linear().col(0);
+    EXPECT_GT(std::abs(result.grasps.front().closing_W().dot(x_axis)), 1.0 - 1e-9);
+    // Among horizontal closings only the 5 cm side fits the 8 cm opening.
+    for (const Grasp& grasp : result.grasps) {
+      if (std::abs(grasp.closing_W().z()) < 1e-6) {
+        EXPECT_GT(std::abs(grasp.closing_W().dot(x_axis)), 1.0 - 1e-9);
+      }
+    }
+    // With both sides fitting a wide gripper, the best still closes across the smaller.
+    GripperSpec wide = GripperPreset("franka");
+    wide.max_opening_m = 0.14;
+    const ObjectGrasps wide_result = PlanObjectGrasps(world, 0, wide);
+    ASSERT_FALSE(wide_result.grasps.empty());
+    EXPECT_GT(std::abs(wide_result.grasps.front().closing_W().dot(x_axis)), 1.0 - 1e-9);
+  }
+}
+
+TEST(PlanObjectGrasps, SphereAdmitsEveryApproachExceptFromBelow) {
+  // A ball with the table far below, so that only the approach rule limits it.
+  const Plane low_table(Vector3d::UnitZ(), 0.5);
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.translation() = Vector3d(0.0, 0.0, 0.03);
+  const Superquadric ball({0.03, 0.03, 0.03}, 1.0, 1.0, X_WO);
+  const CollisionWorld world({ball}, low_table, {}, kCamera);
+  const GraspOptions options;
+  const ObjectGrasps result = PlanObjectGrasps(world, 0, GripperPreset("franka"), options);
+  ASSERT_FALSE(result.grasps.empty());
+  for (const Grasp& grasp : result.grasps) {
+    EXPECT_LE(grasp.approach_W().z(), 1e-9);
+    EXPECT_TRUE(
+        internal::GraspMeetsInvariants(grasp, ball, low_table, GripperPreset("franka"), options));
+  }
+  // Every approach direction from straight down to horizontal, all around,
+  // has a grasp within 12° (the sampling steps are 15°).
+  for (int elevation_deg = 0; elevation_deg <= 90; elevation_deg += 10) {
+    for (int azimuth_deg = 0; azimuth_deg < 360; azimuth_deg += 20) {
+      const double el = elevation_deg * kPi / 180, az = azimuth_deg * kPi / 180;
+      const Vector3d approach(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                              -std::sin(el));
+      double best = kPi;
+      for (const Grasp& grasp : result.grasps) {
+        best = std::min(best, std::acos(std::clamp(grasp.approach_W().dot(approach), -1.0, 1.0)));
+      }
+      EXPECT_LT(best, 12.0 * kPi / 180)
+          << "elevation " << elevation_deg << " azimuth " << azimuth_deg;
+    }
+  }
+  EXPECT_EQ(result.rejected.from_below + static_cast<int>(result.grasps.size()) +
+                result.rejected.friction + result.rejected.models + result.rejected.points +
+                result.rejected.table + result.rejected.contacts,
+            result.num_hypotheses);
+}
+
+TEST(PlanObjectGrasps, ObjectWiderThanTheOpeningHasAReason) {
+  const Superquadric big = Standing(0.0, 0.0, {0.06, 0.07, 0.05}, 0.2, 0.2);
+  const ObjectGrasps result = PlanObjectGrasps(World({big}), 0, GripperPreset("franka"));
+  EXPECT_TRUE(result.grasps.empty());
+  EXPECT_THAT(result.no_grasp_reason, HasSubstr("wider than the gripper's maximum opening"));
+  EXPECT_THAT(result.no_grasp_reason, HasSubstr("0.08"));
+  EXPECT_EQ(result.rejected.too_wide, result.num_hypotheses);
+}
+
+TEST(PlanObjectGrasps, FingersNeverEnterANeighbour) {
+  // Two boxes 1 cm apart along y: closing along y would put a finger in the gap.
+  const Superquadric left = Standing(0.0, 0.0, {0.03, 0.025, 0.05}, 0.1, 0.1);
+  const Superquadric right = Standing(0.0, 0.06, {0.03, 0.025, 0.05}, 0.1, 0.1);
+  const std::vector<Superquadric> objects = {left, right};
+  const GripperSpec gripper = GripperPreset("franka");
+  const GraspOptions options;
+  for (const bool with_points : {false, true}) {
+    const CollisionWorld world(objects, kTable,
+                               with_points ? SurfacePoints(objects, 4) : std::vector<Vector3d>{},
+                               kCamera);
+    const ObjectGrasps result = PlanObjectGrasps(world, 0, gripper, options);
+    ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+    EXPECT_GT(result.rejected.models, 0);
+    for (const Grasp& grasp : result.grasps) {
+      // Dense samples of every body must lie outside the neighbour.
+      for (const GripperBox& body :
+           GripperBodies(gripper, grasp.width_m, options.pregrasp_distance_m)) {
+        for (int i = 0; i <= 6; ++i) {
+          for (int j = 0; j <= 6; ++j) {
+            for (int k = 0; k <= 6; ++k) {
+              const Vector3d f(i / 3.0 - 1, j / 3.0 - 1, k / 3.0 - 1);
+              const Vector3d p = grasp.X_WG * (body.center_G + f.cwiseProduct(body.half_extents_m));
+              ASSERT_GE(right.InsideOutside(p), 1.0) << "a body enters the neighbour";
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(PlanObjectGrasps, ObservedPointsBlockGrasps) {
+  const Superquadric can = Standing(0.0, 0.0, {0.03, 0.03, 0.06}, 0.2, 1.0);
+  const GripperSpec gripper = GripperPreset("franka");
+  const ObjectGrasps free = PlanObjectGrasps(World({can}), 0, gripper);
+  ASSERT_FALSE(free.grasps.empty());
+  // An unmodelled obstacle (points only) as a dense slab over the whole can.
+  std::vector<Vector3d> points = SurfacePoints({can}, 5);
+  for (double x = -0.1; x <= 0.1; x += 0.004) {
+    for (double y = -0.1; y <= 0.1; y += 0.004) points.emplace_back(x, y, 0.16);
+  }
+  const CollisionWorld blocked({can}, kTable, points, kCamera);
+  const ObjectGrasps result = PlanObjectGrasps(blocked, 0, gripper);
+  EXPECT_GT(result.rejected.points, 0);
+  EXPECT_LT(result.grasps.size(), free.grasps.size());
+  for (const Grasp& grasp : result.grasps) {
+    // What remains comes from the side, under the slab.
+    EXPECT_GT(std::acos(-grasp.approach_W().z()), 30.0 * kPi / 180);
+  }
+}
+
+TEST(PlanObjectGrasps, ThesisFormulaIsTheLiteralEquation) {
+  const Superquadric can = Standing(0.0, 0.0, {0.03, 0.03, 0.05}, 0.2, 1.0);
+  GraspOptions options;
+  options.formula = ScoreFormula::kThesis;
+  options.thesis_c = 0.5;
+  options.reachability = [](const Eigen::Isometry3d&) { return std::optional<double>(40.0); };
+  const ObjectGrasps result = PlanObjectGrasps(World({can}), 0, GripperPreset("franka"), options);
+  ASSERT_FALSE(result.grasps.empty());
+  for (const Grasp& grasp : result.grasps) {
+    const GraspQuality& q = grasp.quality;
+    ASSERT_TRUE(q.reachability.has_value());
+    EXPECT_DOUBLE_EQ(*q.reachability, 40.0);
+    EXPECT_NEAR(grasp.score,
+                (0.4 + 0.5 * q.travel_m - q.distance_to_centre_m) * q.height_above_table_m, 1e-12);
+  }
+}
+
+TEST(PlanObjectGrasps, NormalisedScoreIsTheWeightedMeanOfItsTerms) {
+  const Superquadric can = Standing(0.0, 0.0, {0.03, 0.03, 0.05}, 0.2, 1.0);
+  GraspOptions options;
+  const ObjectGrasps result = PlanObjectGrasps(World({can}), 0, GripperPreset("franka"), options);
+  ASSERT_FALSE(result.grasps.empty());
+  const GraspScoreWeights& w = options.weights;
+  for (const Grasp& grasp : result.grasps) {
+    const GraspQuality& q = grasp.quality;
+    EXPECT_FALSE(q.reachability.has_value());
+    const double mean =
+        (w.approach * q.approach + w.vertical * q.vertical + w.centre * q.centre +
+         w.clearance * q.clearance + w.antipodal * q.antipodal + w.width * q.width) /
+        (w.approach + w.vertical + w.centre + w.clearance + w.antipodal + w.width);
+    EXPECT_NEAR(grasp.score, mean, 1e-12);
+  }
+  // The best grasp of an upright can comes from above.
+  EXPECT_LT(std::acos(-result.grasps.front().approach_W().z()), 1e-6);
+}
+
+TEST(GraspOptions, ValidateNamesTheField) {
+  GraspOptions options;
+  options.max_approach_angle_rad = 2.0;
+  try {
+    options.Validate();
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("max_approach_angle_rad is 2"));
+    EXPECT_THAT(e.what(), HasSubstr("never comes from below"));
+  }
+  options = GraspOptions();
+  options.friction_coefficient = -1;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  options = GraspOptions();
+  options.weights.approach = std::nan("");
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+}
+
+TEST(PlanObjectGrasps, RejectsAnIndexOutOfRange) {
+  const CollisionWorld world = World({Standing(0, 0, {0.02, 0.02, 0.02}, 1, 1)});
+  EXPECT_THROW(PlanObjectGrasps(world, 1, GripperPreset("franka")), std::invalid_argument);
+  EXPECT_THROW(PlanObjectGrasps(world, -1, GripperPreset("franka")), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sqgrasp

@@ -1,0 +1,74 @@
+#pragma once
+
+// Test support, not installed: the invariants every output grasp must meet
+// (issue 4), checked against the model the grasp was planned on.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "sqgrasp/geometry/plane.h"
+#include "sqgrasp/geometry/superquadric.h"
+#include "sqgrasp/grasp/grasp.h"
+#include "sqgrasp/grasp/gripper.h"
+
+namespace sqgrasp::internal {
+
+inline ::testing::AssertionResult GraspMeetsInvariants(const Grasp& grasp, const Superquadric& sq,
+                                                       const Plane& table,
+                                                       const GripperSpec& gripper,
+                                                       const GraspOptions& options) {
+  const Eigen::Vector3d a = grasp.approach_W(), y = grasp.closing_W();
+  const Eigen::Vector3d tcp = grasp.X_WG.translation();
+  const double extent = sq.Support(y) + sq.Support(-y);
+  if (grasp.width_m > gripper.max_opening_m + 1e-12) {
+    return ::testing::AssertionFailure() << "width " << grasp.width_m << " > max opening";
+  }
+  if (grasp.width_m < extent - 1e-9) {
+    return ::testing::AssertionFailure()
+           << "width " << grasp.width_m << " < extent across the closing line " << extent;
+  }
+  // The TCP inside the object's extent along the approach (fingers reach it).
+  const double along = a.dot(tcp);
+  if (along < -sq.Support(-a) - 1e-9 || along > sq.Support(a) + 1e-9) {
+    return ::testing::AssertionFailure() << "TCP outside the object's extent along the approach";
+  }
+  if (a.dot(table.normal()) > 1e-9) {
+    return ::testing::AssertionFailure() << "approach from below the table";
+  }
+  // Every body, swept from the pre-grasp, above the table.
+  for (const GripperBox& body :
+       GripperBodies(gripper, grasp.width_m, options.pregrasp_distance_m)) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+      const Eigen::Vector3d p_W =
+          grasp.X_WG * (body.center_G + sign.cwiseProduct(body.half_extents_m));
+      if (table.SignedDistance(p_W) < options.table_clearance_m - 1e-9) {
+        return ::testing::AssertionFailure()
+               << "a gripper corner is " << table.SignedDistance(p_W) << " m above the table";
+      }
+    }
+  }
+  // Contacts on the fitted surface, normals within the friction cone.
+  const double cone = std::atan(options.friction_coefficient);
+  const double pushes[2] = {1.0, -1.0};  // contact 0 is pushed along +y, contact 1 along −y
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d& c = grasp.contact_W[k];
+    if (std::abs(sq.SignedRadialDistance(c)) > 1e-6) {
+      return ::testing::AssertionFailure()
+             << "contact " << k << " is " << sq.SignedRadialDistance(c) << " m off the surface";
+    }
+    const double angle = std::acos(std::clamp(-sq.Normal(c).dot(pushes[k] * y), -1.0, 1.0));
+    if (angle > cone + 1e-9) {
+      return ::testing::AssertionFailure() << "contact " << k << " normal " << angle
+                                           << " rad from the closing line, cone " << cone;
+    }
+  }
+  if (!((grasp.pregrasp_W - (tcp - options.pregrasp_distance_m * a)).norm() < 1e-9)) {
+    return ::testing::AssertionFailure() << "pre-grasp not back along the approach";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+}  // namespace sqgrasp::internal

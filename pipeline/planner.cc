@@ -1,0 +1,170 @@
+#include "sqgrasp/pipeline/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "sqgrasp/pipeline/internal/parallel.h"
+
+namespace sqgrasp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+std::string Num(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+// Obstacle points: one centroid per occupied voxel of every non-table input
+// point above the table and near the objects.
+std::vector<Eigen::Vector3d> ObstaclePoints(const std::vector<Eigen::Vector3d>& points,
+                                            const Segmentation& segmentation,
+                                            const PlannerOptions& options) {
+  std::vector<Eigen::Vector3d> obstacles;
+  if (!segmentation.table || segmentation.objects.empty()) return obstacles;
+  Eigen::AlignedBox3d roi;
+  for (const SceneObject& object : segmentation.objects) roi.extend(object.bounds);
+  roi.min().array() -= options.obstacle_margin_m;
+  roi.max().array() += options.obstacle_margin_m;
+  const Plane& table = segmentation.table->plane;
+  const double inv = 1.0 / options.obstacle_voxel_m;
+  struct Sum {
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    int count = 0;
+  };
+  std::unordered_map<std::uint64_t, Sum> cells;
+  cells.reserve(16384);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (segmentation.labels[i] == kTableLabel) continue;
+    const Eigen::Vector3d& p = points[i];
+    if (!roi.contains(p) || table.SignedDistance(p) <= options.obstacle_min_height_m) continue;
+    // 21 bits per axis: 20 km at 1 cm, far beyond any crop.
+    const Eigen::Array3d q = ((p - roi.min()) * inv).array().floor();
+    const std::uint64_t key = (static_cast<std::uint64_t>(q.x()) << 42) |
+                              (static_cast<std::uint64_t>(q.y()) << 21) |
+                              static_cast<std::uint64_t>(q.z());
+    Sum& sum = cells[key];
+    sum.total += p;
+    ++sum.count;
+  }
+  obstacles.reserve(cells.size());
+  for (const auto& [key, sum] : cells) obstacles.push_back(sum.total / sum.count);
+  // Hash order is not deterministic across library versions; sort.
+  std::sort(obstacles.begin(), obstacles.end(),
+            [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+              return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+            });
+  return obstacles;
+}
+
+}  // namespace
+
+void PlannerOptions::Validate() const {
+  scene.Validate();
+  gripper.Validate();
+  grasp.Validate();
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    throw std::invalid_argument("PlannerOptions: " + field + " is " + Num(value) + "; " + rule +
+                                ".");
+  };
+  if (top_per_object < 0) fail("top_per_object", top_per_object, "it must be >= 0 (0: all)");
+  if (!(obstacle_voxel_m >= 1e-3 && obstacle_voxel_m <= 0.05)) {
+    fail("obstacle_voxel_m", obstacle_voxel_m, "it must be in [0.001, 0.05] m");
+  }
+  if (!(obstacle_margin_m >= 0.0 && obstacle_margin_m <= 5.0)) {
+    fail("obstacle_margin_m", obstacle_margin_m, "it must be in [0, 5] m");
+  }
+  if (!(obstacle_min_height_m >= 0.0 && obstacle_min_height_m <= 0.1)) {
+    fail("obstacle_min_height_m", obstacle_min_height_m, "it must be in [0, 0.1] m");
+  }
+}
+
+Planner::Planner(PlannerOptions options) : options_(std::move(options)) { options_.Validate(); }
+
+PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
+                         const Eigen::Vector3d& sensor_origin) const {
+  const Clock::time_point start = Clock::now();
+  PlanResult result;
+  result.scene = FitScene(points, sensor_origin, options_.scene);
+  const Clock::time_point fitted = Clock::now();
+  const std::vector<SceneObjectFit>& fits = result.scene.objects;
+  result.objects.resize(fits.size());
+  std::vector<Superquadric> models;
+  std::vector<int> model_of(fits.size(), -1);
+  for (std::size_t k = 0; k < fits.size(); ++k) {
+    result.objects[k].scene_index = static_cast<int>(k);
+    if (fits[k].fitted) {
+      model_of[k] = static_cast<int>(models.size());
+      models.push_back(fits[k].fit.superquadric);
+    } else {
+      result.objects[k].no_grasp_reason = "no superquadric: " + fits[k].error;
+    }
+  }
+  if (result.scene.segmentation.table && !models.empty()) {
+    const CollisionWorld world(models, result.scene.segmentation.table->plane,
+                               ObstaclePoints(points, result.scene.segmentation, options_),
+                               sensor_origin, options_.grasp.model_sample_spacing_m);
+    auto plan_one = [&](std::size_t k) {
+      if (model_of[k] < 0) return;
+      ObjectGrasps grasps = PlanObjectGrasps(world, model_of[k], options_.gripper, options_.grasp);
+      PlannedObject& out = result.objects[k];
+      out.num_grasps = static_cast<int>(grasps.grasps.size());
+      out.num_hypotheses = grasps.num_hypotheses;
+      out.rejected = grasps.rejected;
+      out.no_grasp_reason = grasps.no_grasp_reason;
+      if (options_.top_per_object > 0 &&
+          grasps.grasps.size() > static_cast<std::size_t>(options_.top_per_object)) {
+        grasps.grasps.resize(options_.top_per_object);
+      }
+      for (Grasp& grasp : grasps.grasps) grasp.object_index = static_cast<int>(k);
+      out.grasps = std::move(grasps.grasps);
+    };
+    internal::ForEachObject(fits.size(), options_.scene.num_threads, plan_one);
+  }
+  for (std::size_t k = 0; k < result.objects.size(); ++k) {
+    for (std::size_t g = 0; g < result.objects[k].grasps.size(); ++g) {
+      result.ranking.push_back({static_cast<int>(k), static_cast<int>(g)});
+    }
+  }
+  std::stable_sort(result.ranking.begin(), result.ranking.end(),
+                   [&](const RankedGrasp& l, const RankedGrasp& r) {
+                     return result.objects[l.object].grasps[l.grasp].score >
+                            result.objects[r.object].grasps[r.grasp].score;
+                   });
+  if (!result.ranking.empty()) result.pick_first = result.ranking.front().object;
+  const Clock::time_point done = Clock::now();
+  result.grasps_ms = MillisecondsBetween(fitted, done);
+  result.total_ms = MillisecondsBetween(start, done);
+  return result;
+}
+
+NextPick Planner::PlanNext(const std::vector<Eigen::Vector3d>& points,
+                           const Eigen::Vector3d& sensor_origin) const {
+  NextPick next;
+  next.plan = Plan(points, sensor_origin);
+  if (!next.plan.scene.segmentation.table) {
+    next.reason = "no table found: " + next.plan.scene.segmentation.message;
+  } else if (next.plan.objects.empty()) {
+    next.reason = "the table is clear: no object was found on it";
+  } else if (!next.plan.pick_first) {
+    next.reason = "no object on the table has an admissible grasp (" +
+                  std::to_string(next.plan.objects.size()) + " objects; see each one's reason)";
+  } else {
+    next.found = true;
+    next.object = *next.plan.pick_first;
+    next.label = next.plan.scene.objects[next.object].label;
+    next.grasp = next.plan.objects[next.object].grasps.front();
+  }
+  return next;
+}
+
+}  // namespace sqgrasp
