@@ -133,6 +133,12 @@ void CheckOutputPath(const std::string& path) {
     throw UsageError("-o '" + path + "': directory '" + directory.string() +
                      "' does not exist, create it first or choose another path");
   }
+  const fs::file_status status = fs::status(target, error);
+  if (fs::exists(status) && !fs::is_regular_file(status)) {
+    throw UsageError("'" + path +
+                     "' exists and is not a regular file, pass a file path (leave out -o for "
+                     "stdout)");
+  }
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {

@@ -655,30 +655,59 @@ TEST_F(CliTest, PlanKeepsAnUngraspableObjectWithItsReason) {
   ExpectConsistentGrasps(wide_doc, 0.18);
 }
 
+Eigen::Vector3d Vec(const Json& j) {
+  return Eigen::Vector3d(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
+
+Eigen::Quaterniond Quat(const Json& j) {
+  return Eigen::Quaterniond(j[0].get<double>(), j[1].get<double>(), j[2].get<double>(),
+                            j[3].get<double>());
+}
+
 TEST_F(CliTest, PlanCameraPoseMovesEveryPoseIntoTheWorld) {
   const std::string input = WritePcd("scene.pcd", WideBoxAndCan());
   const CliRun camera = Run({"plan", input, "--top", "2"});
-  // 90° about z (w = x = 0, y = 0, z = 1 for 180°): use 180° about z so that
-  // the quaternion is exact, and a translation with negative numbers.
-  const CliRun world =
-      Run({"plan", input, "--top", "2", "--camera-pose", "0.5", "-0.2", "0.8", "0", "0", "0", "1"});
+  // A general rotation (120° about (1, -1, 1)/√3) and negative numbers.
+  const CliRun world = Run({"plan", input, "--top", "2", "--camera-pose", "0.5", "-0.2", "0.8",
+                            "0.5", "0.5", "-0.5", "0.5"});
   ASSERT_EQ(camera.exit_code, 0) << camera.err;
   ASSERT_EQ(world.exit_code, 0) << world.err;
   const Json c = Json::parse(camera.out), w = Json::parse(world.out);
+  EXPECT_EQ(c.at("frame"), "camera");
   EXPECT_EQ(w.at("frame"), "world");
+  ExpectConsistentGrasps(w, 0.08);
+  const Eigen::Quaterniond q_WC(0.5, 0.5, -0.5, 0.5);
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = q_WC.toRotationMatrix();
+  X_WC.translation() = Eigen::Vector3d(0.5, -0.2, 0.8);
   ASSERT_EQ(c["grasps"].size(), w["grasps"].size());
   ASSERT_FALSE(c["grasps"].empty());
   for (std::size_t r = 0; r < c["grasps"].size(); ++r) {
-    const Json& pc = c["grasps"][r]["position_m"];
-    const Json& pw = w["grasps"][r]["position_m"];
-    EXPECT_NEAR(pw[0].get<double>(), 0.5 - pc[0].get<double>(), 1e-9);
-    EXPECT_NEAR(pw[1].get<double>(), -0.2 - pc[1].get<double>(), 1e-9);
-    EXPECT_NEAR(pw[2].get<double>(), 0.8 + pc[2].get<double>(), 1e-9);
-    EXPECT_NEAR(w["grasps"][r]["approach"][2].get<double>(),
-                c["grasps"][r]["approach"][2].get<double>(), 1e-9);
+    const Json &gc = c["grasps"][r], &gw = w["grasps"][r];
+    EXPECT_LT((Vec(gw["position_m"]) - X_WC * Vec(gc["position_m"])).norm(), 1e-9);
+    EXPECT_LT((Vec(gw["pregrasp_position_m"]) - X_WC * Vec(gc["pregrasp_position_m"])).norm(),
+              1e-9);
+    EXPECT_LT((Vec(gw["approach"]) - X_WC.linear() * Vec(gc["approach"])).norm(), 1e-9);
+    EXPECT_LT((Vec(gw["closing"]) - X_WC.linear() * Vec(gc["closing"])).norm(), 1e-9);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_LT((Vec(gw["contacts_m"][k]) - X_WC * Vec(gc["contacts_m"][k])).norm(), 1e-9);
+    }
+    EXPECT_LT(Quat(gw["orientation_wxyz"]).angularDistance(q_WC * Quat(gc["orientation_wxyz"])),
+              1e-9);
+    EXPECT_DOUBLE_EQ(gw["score"].get<double>(), gc["score"].get<double>());
   }
-  const double nc = c["table"]["normal"][0].get<double>();
-  EXPECT_NEAR(w["table"]["normal"][0].get<double>(), -nc, 1e-9);
+  for (std::size_t k = 0; k < c["objects"].size(); ++k) {
+    const Json &sc = c["objects"][k]["superquadric"], &sw = w["objects"][k]["superquadric"];
+    EXPECT_LT((Vec(sw["position_m"]) - X_WC * Vec(sc["position_m"])).norm(), 1e-9);
+    EXPECT_LT(Quat(sw["orientation_wxyz"]).angularDistance(q_WC * Quat(sc["orientation_wxyz"])),
+              1e-9);
+  }
+  // The table: the same points are on it in both frames.
+  const Eigen::Vector3d n_C = Vec(c["table"]["normal"]), n_W = Vec(w["table"]["normal"]);
+  EXPECT_LT((n_W - X_WC.linear() * n_C).norm(), 1e-9);
+  const Eigen::Vector3d p_C = -c["table"]["offset_m"].get<double>() * n_C;  // on the plane
+  EXPECT_NEAR(n_W.dot(X_WC * p_C) + w["table"]["offset_m"].get<double>(), 0.0, 1e-9);
+  EXPECT_LT((Vec(w["camera_pose"]["position_m"]) - X_WC.translation()).norm(), 1e-12);
 }
 
 TEST_F(CliTest, PlanWritesTheViewerPage) {
@@ -712,6 +741,19 @@ TEST_F(CliTest, PlanRejectsBadOptionsWithoutWritingFiles) {
   ExpectUsageError(with({"--min-object-points", "0"}), "--min-object-points is 0");
   ExpectUsageError({"plan", "missing.pcd", "-o", "plan.json"}, "missing.pcd");
   ExpectUsageError({"plan", input, "--html", "nodir/view.html"}, "nodir");
+  // Fingers too short for the insertion rules: refused before any work, even
+  // on a cloud without objects.
+  std::ofstream(dir_ / "short.yaml") << "max_opening_m: 0.08\nfinger_depth_m: 0.012\n"
+                                        "finger_width_m: 0.02\nfinger_thickness_m: 0.01\n"
+                                        "palm_size_m: [0.06, 0.2, 0.06]\n"
+                                        "tcp_from_fingertip_m: 0.005\n";
+  const std::string empty = WritePcd(
+      "far.pcd", {{0.0, 0.0, 0.5}, {0.01, 0.0, 0.5}, {0.0, 0.01, 0.5}, {0.01, 0.01, 0.51}});
+  ExpectUsageError({"plan", empty, "--gripper", "short.yaml", "-o", "plan.json"},
+                   "its fingers reach only");
+  fs::remove(dir_ / "short.yaml");
+  // Outputs that are not regular files are refused, never replaced.
+  ExpectUsageError({"plan", input, "--html", "/dev/null"}, "not a regular file");
 }
 
 }  // namespace

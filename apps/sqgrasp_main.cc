@@ -19,6 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sqgrasp/apps/cli_io.h"
@@ -363,19 +364,26 @@ int RunFit(const FitArgs& args) {
 }
 
 // A plan's outputs: the JSON document (to -o or stdout) and the HTML page.
-// Both are rendered before either is written, so a failure (e.g. no
-// three.js) leaves no file behind.
+// Both are rendered first, then written together (WriteFilesAtomically), so
+// a failure leaves neither file behind; with the JSON on stdout the page is
+// written before anything is printed.
 void EmitPlan(const PlanResult& plan, const PlannerOptions& options, const OutputFrame& frame,
               int top_overall, const std::vector<Eigen::Vector3d>& points,
               const Eigen::Vector3d& sensor_origin, const std::string& title,
               const std::string& output, const std::string& html) {
-  const Json document = PlanDocument(plan, options, frame, top_overall);
-  std::string page;
+  const std::string json = PlanDocument(plan, options, frame, top_overall).dump(2) + "\n";
+  std::vector<std::pair<std::string, std::string>> files;
   if (!html.empty()) {
-    page = RenderViewerHtml(PlanViewerScene(plan, options, points, sensor_origin, frame, title));
+    files.emplace_back(html, RenderViewerHtml(PlanViewerScene(plan, options, points, sensor_origin,
+                                                              frame, title)));
   }
-  EmitDocument(document, output);
-  if (!html.empty()) internal::WriteFileAtomically("sqgrasp", html, page);
+  if (!output.empty()) files.emplace_back(output, json);
+  try {
+    internal::WriteFilesAtomically("sqgrasp", files);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (output.empty()) std::cout << json << std::flush;
 }
 
 PlannerOptions BuildPlannerOptions(const PlanArgs& args) {

@@ -9,6 +9,7 @@
 
 #include "sqgrasp/geometry/raycast.h"
 #include "sqgrasp/geometry/sampling.h"
+#include "sqgrasp/grasp/internal/parallel.h"
 
 namespace sqgrasp {
 namespace {
@@ -19,7 +20,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kCellM = 0.02;
 constexpr long kMaxCells = 4'000'000;
 // Surface samples per superquadric at most; the spacing grows to stay below.
-constexpr int kMaxModelSamples = 40'000;
+constexpr int kMaxModelSamples = 100'000;
+// Points farther than this from the origin are refused (they would overflow
+// the grid's float coordinates and cell indices).
+constexpr double kMaxCoordinateM = 1e4;
 
 std::string Num(double value) {
   std::ostringstream out;
@@ -36,6 +40,20 @@ void Require(bool ok, const std::string& field, double value, const std::string&
 double Clamp01(double x) { return std::min(1.0, std::max(0.0, x)); }
 
 }  // namespace
+
+void CheckGripperReach(const GripperSpec& gripper, const GraspOptions& options) {
+  const double reach =
+      gripper.finger_depth_m - gripper.tcp_from_fingertip_m - options.palm_clearance_m;
+  if (reach < options.min_insertion_m ||
+      gripper.finger_depth_m - options.palm_clearance_m < options.min_pad_overlap_m) {
+    throw std::invalid_argument(
+        "gripper '" + gripper.name + "': its fingers reach only " + Num(reach) +
+        " m past the TCP (" + Num(gripper.finger_depth_m - options.palm_clearance_m) +
+        " m of pad) with the palm clearance " + Num(options.palm_clearance_m) +
+        " m, less than min_insertion_m " + Num(options.min_insertion_m) + " or min_pad_overlap_m " +
+        Num(options.min_pad_overlap_m) + "; check finger_depth_m and tcp_from_fingertip_m.");
+  }
+}
 
 void GraspOptions::Validate() const {
   contacts.Validate();
@@ -61,6 +79,8 @@ void GraspOptions::Validate() const {
   Require(finite_in(palm_clearance_m, 0.0, 0.1), "palm_clearance_m", palm_clearance_m,
           "it must be in [0, 0.1] m");
   Require(finite_in(min_insertion_m, 0.0, 0.5), "min_insertion_m", min_insertion_m,
+          "it must be in [0, 0.5] m");
+  Require(finite_in(min_pad_overlap_m, 0.0, 0.5), "min_pad_overlap_m", min_pad_overlap_m,
           "it must be in [0, 0.5] m");
   Require(finite_in(point_tolerance_m, 0.0, 0.05), "point_tolerance_m", point_tolerance_m,
           "it must be in [0, 0.05] m");
@@ -99,7 +119,7 @@ void GraspOptions::Validate() const {
 CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& table,
                                const std::vector<Eigen::Vector3d>& observed_points_W,
                                const Eigen::Vector3d& sensor_origin_W,
-                               double model_sample_spacing_m)
+                               double model_sample_spacing_m, int num_threads)
     : objects_(std::move(objects)), table_(table), sensor_origin_W_(sensor_origin_W) {
   if (!(model_sample_spacing_m >= 1e-3 && model_sample_spacing_m <= 0.05)) {
     throw std::invalid_argument("CollisionWorld: model_sample_spacing_m is " +
@@ -109,34 +129,43 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
     throw std::invalid_argument("CollisionWorld: the sensor origin is not finite.");
   }
   std::vector<Eigen::Vector3f> all;
-  std::vector<unsigned char> model;
+  std::vector<int> owner;
   all.reserve(observed_points_W.size());
   for (std::size_t i = 0; i < observed_points_W.size(); ++i) {
-    if (!observed_points_W[i].allFinite()) {
+    if (!observed_points_W[i].allFinite() ||
+        observed_points_W[i].cwiseAbs().maxCoeff() > kMaxCoordinateM) {
       throw std::invalid_argument("CollisionWorld: observed point " + std::to_string(i) +
-                                  " is not finite.");
+                                  " is not finite or more than 10 km from the origin.");
     }
     all.push_back(observed_points_W[i].cast<float>());
-    model.push_back(0);
+    owner.push_back(-1);
   }
   num_observed_ = static_cast<int>(all.size());
   for (const Superquadric& sq : objects_) {
+    if (sq.center_W().cwiseAbs().maxCoeff() > kMaxCoordinateM) {
+      throw std::invalid_argument("CollisionWorld: a superquadric is more than 10 km away.");
+    }
     object_radius_.push_back(sq.semi_axes().norm());
-    // The spacing doubles until the sample count is bounded (huge models).
-    std::vector<Eigen::Vector3d> samples;
+  }
+  // Surface samples of every model, in parallel; the spacing doubles until
+  // the count is bounded (models of a metre or more).
+  std::vector<std::vector<Eigen::Vector3d>> samples(objects_.size());
+  internal::ForEachObject(objects_.size(), num_threads, [&](std::size_t k) {
     for (double spacing = model_sample_spacing_m;; spacing *= 2.0) {
       try {
-        samples = SampleEqualDistance(sq, spacing, kMaxModelSamples);
-        break;
+        samples[k] = SampleEqualDistance(objects_[k], spacing, kMaxModelSamples);
+        return;
       } catch (const std::invalid_argument&) {
         if (spacing > 1.0) throw;
       }
     }
-    for (const Eigen::Vector3d& p : samples) {
+  });
+  for (std::size_t k = 0; k < objects_.size(); ++k) {
+    for (const Eigen::Vector3d& p : samples[k]) {
       all.push_back(p.cast<float>());
-      model.push_back(1);
+      owner.push_back(static_cast<int>(k));
     }
-    num_model_ += static_cast<int>(samples.size());
+    num_model_ += static_cast<int>(samples[k].size());
   }
   if (all.empty()) return;
   Eigen::Vector3f lo = all.front(), hi = all.front();
@@ -169,18 +198,18 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
   for (long i = 0; i < num_cells; ++i) cell_start_[i + 1] += cell_start_[i];
   std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
   points_.resize(all.size());
-  is_model_.resize(all.size());
+  owner_.resize(all.size());
   for (std::size_t i = 0; i < all.size(); ++i) {
     const int slot = fill[cell_of[i]]++;
     points_[slot] = all[i];
-    is_model_[slot] = model[i];
+    owner_[slot] = owner[i];
   }
 }
 
 CollisionWorld::BoxCount CollisionWorld::CountInBox(const Eigen::Isometry3d& X_WB,
                                                     const Eigen::Vector3d& half_extents,
-                                                    double point_tolerance_m,
-                                                    int observed_limit) const {
+                                                    double point_tolerance_m, int observed_limit,
+                                                    int ignore_model, bool count_observed) const {
   BoxCount count;
   if (points_.empty()) return count;
   const Eigen::Matrix3d R = X_WB.linear();
@@ -209,12 +238,13 @@ CollisionWorld::BoxCount CollisionWorld::CountInBox(const Eigen::Isometry3d& X_W
       for (int i = begin; i < end; ++i) {
         const Eigen::Vector3f q = Rt * (points_[i] - c);
         const Eigen::Vector3f a = q.cwiseAbs();
-        if (is_model_[i]) {
-          if ((a.array() <= h_model.array()).all()) {
+        const int owner = owner_[i];
+        if (owner >= 0) {
+          if (owner != ignore_model && (a.array() <= h_model.array()).all()) {
             ++count.models;
             return count;
           }
-        } else if ((a.array() <= h_observed.array()).all()) {
+        } else if (count_observed && (a.array() <= h_observed.array()).all()) {
           if (++count.observed > observed_limit) return count;
         }
       }
@@ -224,9 +254,11 @@ CollisionWorld::BoxCount CollisionWorld::CountInBox(const Eigen::Isometry3d& X_W
 }
 
 bool CollisionWorld::BoxCornerInsideModel(const Eigen::Isometry3d& X_WB,
-                                          const Eigen::Vector3d& half_extents) const {
+                                          const Eigen::Vector3d& half_extents,
+                                          int ignore_model) const {
   const double box_radius = half_extents.norm();
   for (std::size_t k = 0; k < objects_.size(); ++k) {
+    if (static_cast<int>(k) == ignore_model) continue;
     const Superquadric& sq = objects_[k];
     if ((sq.center_W() - X_WB.translation()).norm() > box_radius + object_radius_[k]) continue;
     if (sq.InsideOutside(X_WB.translation()) < 1.0) return true;
@@ -248,14 +280,7 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
                                 " is out of range; the world has " +
                                 std::to_string(world.objects().size()) + " objects.");
   }
-  if (gripper.finger_depth_m - gripper.tcp_from_fingertip_m - options.palm_clearance_m <
-      options.min_insertion_m) {
-    throw std::invalid_argument(
-        "PlanObjectGrasps(): gripper '" + gripper.name + "' reaches only " +
-        Num(gripper.finger_depth_m - gripper.tcp_from_fingertip_m - options.palm_clearance_m) +
-        " m past its TCP with the palm clearance, less than min_insertion_m " +
-        Num(options.min_insertion_m) + "; lower min_insertion_m or palm_clearance_m.");
-  }
+  CheckGripperReach(gripper, options);
   const Superquadric& sq = world.objects()[object_index];
   const Plane& table = world.table();
   const Eigen::Vector3d up = table.normal();
@@ -287,7 +312,7 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
       continue;
     }
     const double width = std::min(gripper.max_opening_m, extent + options.opening_margin_m);
-    if (width < gripper.min_opening_m) {
+    if (extent < gripper.min_opening_m) {
       result.rejected.too_narrow += num_tilts;
       continue;
     }
@@ -300,6 +325,12 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
     const Eigen::Vector3d b = u.cross(a0);
     const std::array<GripperBox, 3> bodies =
         GripperBodies(gripper, width, options.pregrasp_distance_m);
+    // The region between the pads, fingertips to palm.
+    GripperBox closing_region;
+    closing_region.center_G =
+        Eigen::Vector3d(0.0, 0.0, gripper.tcp_from_fingertip_m - 0.5 * gripper.finger_depth_m);
+    closing_region.half_extents_m =
+        Eigen::Vector3d(0.5 * gripper.finger_width_m, 0.5 * width, 0.5 * gripper.finger_depth_m);
     const Eigen::Vector3d contact_plus = c + R_WO * line.contact_O;
     const Eigen::Vector3d contact_minus = c - R_WO * line.contact_O;
 
@@ -335,8 +366,17 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
           }
         }
       }
-      if (!table_ok || s > h_back - options.min_insertion_m) {
+      // The deepest the TCP may sit back: the closing line still meets the
+      // object, and the pads overlap it by min_pad_overlap_m.
+      const double s_max =
+          std::min(h_back - options.min_insertion_m,
+                   h_back + gripper.tcp_from_fingertip_m - options.min_pad_overlap_m);
+      if (!table_ok) {
         ++result.rejected.table;
+        continue;
+      }
+      if (s > s_max) {
+        ++result.rejected.shallow;
         continue;
       }
       Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
@@ -356,6 +396,13 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
         }
         contact1 = tcp - far * u + *t1 * u;
         contact2 = tcp + far * u - *t2 * u;
+        // The fingers close symmetrically about the TCP: it must lie inside
+        // the chord, one contact on each side (off the solid, the chord is
+        // on one side of it).
+        if (!((contact1 - tcp).dot(u) < 0.0 && (contact2 - tcp).dot(u) > 0.0)) {
+          ++result.rejected.contacts;
+          continue;
+        }
       }
       const double angle1 = std::acos(std::min(1.0, std::max(-1.0, -sq.Normal(contact1).dot(u))));
       const double angle2 = std::acos(std::min(1.0, std::max(-1.0, sq.Normal(contact2).dot(u))));
@@ -379,6 +426,16 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
           hits_points = true;
           break;
         }
+      }
+      // Between the pads only this object may lie (a neighbour would be
+      // squeezed along): the closing region against the other models.
+      if (!hits_model && !hits_points) {
+        Eigen::Isometry3d X_WR = X_WG;
+        X_WR.translation() = X_WG * closing_region.center_G;
+        hits_model =
+            world.CountInBox(X_WR, closing_region.half_extents_m, 0.0, 0, object_index, false)
+                    .models > 0 ||
+            world.BoxCornerInsideModel(X_WR, closing_region.half_extents_m, object_index);
       }
       if (hits_model) {
         ++result.rejected.models;
@@ -447,9 +504,10 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
           {r.too_narrow, "narrower than the minimum opening"},
           {r.from_below, "approach from below"},
           {r.table, "gripper too close to the table"},
+          {r.shallow, "fingers cannot reach the object without touching the table"},
           {r.contacts, "closing line misses the model"},
           {r.friction, "contacts outside the friction cone"},
-          {r.models, "gripper hits a superquadric"},
+          {r.models, "gripper hits a superquadric or holds a neighbour"},
           {r.points, "gripper hits observed points"}};
       bool first = true;
       for (const auto& [count, what] : parts) {

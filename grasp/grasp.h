@@ -38,8 +38,11 @@ struct GraspScoreWeights {
 };
 
 /// Reachability index (0–100, thesis ch. 4) of a grasp pose X_WG, or
-/// std::nullopt when the pose lies outside the map. Supplied by the robot
-/// module (issue 5); without it the term is left out and reported as null.
+/// std::nullopt when the pose lies outside the map (scored as 0). X_WG is in
+/// the planner's frame, the input cloud's (compose with X_WC for a world
+/// map). Called concurrently from several threads: it must be thread-safe.
+/// Supplied by the robot module (issue 5); without it the term is left out
+/// and reported as null.
 using ReachabilityFunction = std::function<std::optional<double>(const Eigen::Isometry3d& X_WG)>;
 
 /// Options of grasp synthesis on one superquadric (thesis ch. 5.4–5.5). All
@@ -70,15 +73,22 @@ struct GraspOptions {
   double table_clearance_m = 0.005;
   /// The palm stays this far from the object's extent along the approach.
   double palm_clearance_m = 0.005;
-  /// The TCP lies at least this deep inside the object's extent along the
-  /// approach (the fingers reach it).
-  double min_insertion_m = 0.01;
-  /// Observed points: bodies are shrunk by this for the test (sensor noise)
-  /// and a body may hold up to max_points_in_body of them (outliers).
+  /// The TCP (the closing line) lies at least this deep inside the object's
+  /// extent along the approach, so that the line meets the object ...
+  double min_insertion_m = 0.003;
+  /// ... and the finger pads overlap the object by at least this much,
+  /// measured from the fingertips back.
+  double min_pad_overlap_m = 0.01;
+  /// Observed points: bodies are shrunk by this for the test (sensor noise);
+  /// a body may hold up to max_points_in_body of them. Isolated noise is
+  /// removed once, when the obstacle points are made (PlannerOptions), so
+  /// that a thin obstacle (a rod, a handle) of a few points still counts.
   double point_tolerance_m = 0.002;
-  int max_points_in_body = 2;
+  int max_points_in_body = 0;
   /// Spacing of the surface samples of every superquadric that stand in for
-  /// its unseen side in the collision test.
+  /// its unseen side in the collision test. The Planner uses at most 0.4 ×
+  /// the gripper's thinnest body dimension, so that a body cannot cross a
+  /// surface between samples.
   double model_sample_spacing_m = 0.005;
 
   ScoreFormula formula = ScoreFormula::kNormalized;
@@ -99,6 +109,11 @@ struct GraspOptions {
   void Validate() const;
 };
 
+/// Checks that the gripper's fingers reach far enough past its TCP for the
+/// options' min_insertion_m and min_pad_overlap_m with the palm clearance.
+/// @throws std::invalid_argument naming the gripper and the lengths.
+void CheckGripperReach(const GripperSpec& gripper, const GraspOptions& options);
+
 /// The terms of one grasp's score (each normalised term in [0, 1]) and the
 /// raw quantities they come from.
 struct GraspQuality {
@@ -108,7 +123,7 @@ struct GraspQuality {
   double centre = 0.0;     ///< 1 − min(1, d / largest semi-axis)
   double clearance = 0.0;  ///< min(1, s / clearance_cap_m)
   double width = 0.0;      ///< 1 − opening / max opening
-  /// RI (0–100); std::nullopt without a reachability function or outside its map.
+  /// RI (0–100; 0 outside the map); std::nullopt without a reachability function.
   std::optional<double> reachability;
   double worst_contact_angle_rad = 0.0;
   double distance_to_centre_m = 0.0;
@@ -141,12 +156,15 @@ struct Grasp {
 /// Why hypotheses were dropped, in the order the checks run.
 struct GraspRejections {
   int too_wide = 0;    ///< extent across the line + margin above the opening
-  int too_narrow = 0;  ///< extent + margin below the minimum opening
-  int from_below = 0;  ///< approach beyond max_approach_angle_rad
+  int too_narrow = 0;  ///< extent below the minimum opening
+  int from_below = 0;  ///< approach beyond max_approach_angle_rad, or from below
   int table = 0;       ///< a body would come within table_clearance_m of the table
-  int contacts = 0;    ///< the closing line misses the model (after a shift)
+  int shallow = 0;     ///< clear of the table, the fingers would not reach the object
+  int contacts = 0;    ///< after a shift, the closing line misses the model or the TCP
+                       ///< is not between the contacts
   int friction = 0;    ///< a contact normal outside the friction cone
-  int models = 0;      ///< a body hits a superquadric (this object's or another's)
+  int models = 0;      ///< a body hits a superquadric (this object's or another's), or
+                       ///< another object's lies between the fingers
   int points = 0;      ///< a body holds more than max_points_in_body observed points
 };
 
@@ -158,11 +176,14 @@ class CollisionWorld {
   /// `objects` are the fitted models (index = object index), `table` the
   /// support plane (normal up), `observed_points_W` the sensor's points that
   /// are obstacles (the objects' own points and anything else above the
-  /// table; not the table itself), `sensor_origin_W` the camera centre.
-  /// @throws std::invalid_argument for non-finite points or a bad spacing.
+  /// table; not the table itself), `sensor_origin_W` the camera centre. The
+  /// models are sampled in parallel on `num_threads` threads (0: all cores).
+  /// @throws std::invalid_argument for non-finite points or points more than
+  /// 10 km from the origin, or a bad spacing.
   CollisionWorld(std::vector<Superquadric> objects, const Plane& table,
                  const std::vector<Eigen::Vector3d>& observed_points_W,
-                 const Eigen::Vector3d& sensor_origin_W, double model_sample_spacing_m = 0.005);
+                 const Eigen::Vector3d& sensor_origin_W, double model_sample_spacing_m = 0.005,
+                 int num_threads = 0);
 
   const std::vector<Superquadric>& objects() const { return objects_; }
   const Plane& table() const { return table_; }
@@ -172,16 +193,20 @@ class CollisionWorld {
 
   /// Counts the model samples and observed points inside the box (centre and
   /// axes X_WB, half extents; observed points against the box shrunk by
-  /// `point_tolerance_m`). Stops counting once models > 0 or observed > limit.
+  /// `point_tolerance_m`). Samples of model `ignore_model` (if >= 0) and,
+  /// with `count_observed` false, observed points are not counted. Stops
+  /// counting once models > 0 or observed > limit.
   struct BoxCount {
     int models = 0;
     int observed = 0;
   };
   BoxCount CountInBox(const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half_extents,
-                      double point_tolerance_m, int observed_limit) const;
-  /// True when a corner or the centre of the box lies inside a superquadric.
-  bool BoxCornerInsideModel(const Eigen::Isometry3d& X_WB,
-                            const Eigen::Vector3d& half_extents) const;
+                      double point_tolerance_m, int observed_limit, int ignore_model = -1,
+                      bool count_observed = true) const;
+  /// True when a corner or the centre of the box lies inside a superquadric
+  /// other than `ignore_model`.
+  bool BoxCornerInsideModel(const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half_extents,
+                            int ignore_model = -1) const;
 
  private:
   std::vector<Superquadric> objects_;
@@ -189,13 +214,14 @@ class CollisionWorld {
   Plane table_;
   Eigen::Vector3d sensor_origin_W_;
   // A dense grid in compressed rows: the points of cell i are
-  // [cell_start_[i], cell_start_[i + 1]) in points_ / is_model_.
+  // [cell_start_[i], cell_start_[i + 1]) in points_ / owner_ (-1 observed,
+  // else the model's index).
   Eigen::Vector3d grid_min_ = Eigen::Vector3d::Zero();
   double cell_ = 0.02;
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<int> cell_start_;
   std::vector<Eigen::Vector3f> points_;
-  std::vector<unsigned char> is_model_;
+  std::vector<int> owner_;
   int num_observed_ = 0;
   int num_model_ = 0;
 };
@@ -220,7 +246,8 @@ struct ObjectGrasps {
 /// every body clears the table (and never so far that the fingers would not
 /// reach the object); contacts where the closing line meets the model, their
 /// normals within the friction cone; the gripper's boxes, swept from the
-/// pre-grasp, free of every model and of observed points; then scored.
+/// pre-grasp, free of every model and of observed points, and no other
+/// object's model between the fingers; then scored.
 /// @throws std::invalid_argument for bad options or an index out of range.
 ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
                               const GripperSpec& gripper, const GraspOptions& options = {});

@@ -203,6 +203,80 @@ TEST(PlanObjectGrasps, ObservedPointsBlockGrasps) {
   }
 }
 
+TEST(PlanObjectGrasps, AThinRodOfPointsBlocksTheFingersItCrosses) {
+  // A vertical rod beside a can, as the 1 cm obstacle cells of a real cloud
+  // give it: one point per centimetre.
+  const Superquadric can = Standing(0.0, 0.0, {0.025, 0.025, 0.05}, 0.2, 1.0);
+  std::vector<Vector3d> rod;
+  for (double z = 0.015; z < 0.2; z += 0.01) rod.emplace_back(0.0, 0.036, z);
+  const GripperSpec gripper = GripperPreset("franka");
+  const GraspOptions options;
+  const CollisionWorld world({can}, kTable, rod, kCamera);
+  const ObjectGrasps result = PlanObjectGrasps(world, 0, gripper, options);
+  ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+  EXPECT_GT(result.rejected.points, 0);
+  for (const Grasp& grasp : result.grasps) {
+    for (const GripperBox& body :
+         GripperBodies(gripper, grasp.width_m, options.pregrasp_distance_m)) {
+      for (const Vector3d& p : rod) {
+        const Vector3d q = grasp.X_WG.inverse() * p - body.center_G;
+        const Vector3d shrunk = (body.half_extents_m.array() - options.point_tolerance_m).matrix();
+        EXPECT_FALSE((q.cwiseAbs().array() <= shrunk.array()).all()) << "a rod point in a body";
+      }
+    }
+  }
+}
+
+TEST(PlanObjectGrasps, ObjectNarrowerThanTheMinimumOpeningIsRejected) {
+  GripperSpec gripper = GripperPreset("franka");
+  gripper.min_opening_m = 0.03;
+  const Superquadric thin = Standing(0.0, 0.0, {0.011, 0.011, 0.05}, 0.2, 1.0);
+  const ObjectGrasps result = PlanObjectGrasps(World({thin}), 0, gripper);
+  EXPECT_TRUE(result.grasps.empty());
+  EXPECT_GT(result.rejected.too_narrow, 0);
+  EXPECT_THAT(result.no_grasp_reason, HasSubstr("narrower than the minimum opening"));
+}
+
+TEST(PlanObjectGrasps, LowBoxIsGraspedFromAbove) {
+  // 4 cm x 6 cm x 2 cm high: the pads overlap it while the fingertips stay
+  // clear of the table.
+  const Superquadric low = Standing(0.0, 0.0, {0.02, 0.03, 0.01}, 0.1, 0.1);
+  const GraspOptions options;
+  const ObjectGrasps result = PlanObjectGrasps(World({low}), 0, GripperPreset("franka"), options);
+  ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+  EXPECT_LT(std::acos(-result.grasps.front().approach_W().z()), 1e-6);
+  for (const Grasp& grasp : result.grasps) {
+    EXPECT_TRUE(
+        internal::GraspMeetsInvariants(grasp, low, kTable, GripperPreset("franka"), options));
+  }
+  // A 1 cm high chip is too flat for the Franka fingers: the reason says so.
+  const Superquadric chip = Standing(0.0, 0.0, {0.02, 0.03, 0.005}, 0.1, 0.1);
+  const ObjectGrasps flat = PlanObjectGrasps(World({chip}), 0, GripperPreset("franka"), options);
+  EXPECT_TRUE(flat.grasps.empty());
+  EXPECT_GT(flat.rejected.shallow, 0);
+  EXPECT_THAT(flat.no_grasp_reason, HasSubstr("cannot reach the object"));
+}
+
+TEST(PlanObjectGrasps, NeverHoldsANeighbourBetweenTheFingers) {
+  // A small ball touching the can's side: closing across it would squeeze
+  // the ball along with the can.
+  const Superquadric can = Standing(0.0, 0.0, {0.025, 0.025, 0.05}, 0.2, 1.0);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() = Vector3d(0.0, 0.031, 0.09);
+  const Superquadric ball({0.006, 0.006, 0.006}, 1.0, 1.0, X_WB);
+  const GripperSpec gripper = GripperPreset("franka");
+  const ObjectGrasps result = PlanObjectGrasps(World({can, ball}), 0, gripper);
+  ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+  for (const Grasp& grasp : result.grasps) {
+    const Vector3d q = grasp.X_WG.inverse() * ball.center_W();
+    const bool between = std::abs(q.x()) < 0.5 * gripper.finger_width_m &&
+                         std::abs(q.y()) < 0.5 * grasp.width_m &&
+                         q.z() < gripper.tcp_from_fingertip_m &&
+                         q.z() > gripper.tcp_from_fingertip_m - gripper.finger_depth_m;
+    EXPECT_FALSE(between) << "the ball lies between the fingers";
+  }
+}
+
 TEST(PlanObjectGrasps, ThesisFormulaIsTheLiteralEquation) {
   const Superquadric can = Standing(0.0, 0.0, {0.03, 0.03, 0.05}, 0.2, 1.0);
   GraspOptions options;

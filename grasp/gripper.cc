@@ -102,7 +102,8 @@ GripperSpec GripperPreset(const std::string& name) {
   g.name = name;
   if (name == "franka") {
     // Franka Hand: 80 mm stroke; TCP 0.1034 m from the flange, turned −π/4
-    // about z (DESIGN.md §6); finger roots 0.058 m from the flange.
+    // about z (DESIGN.md §6); with these fingers their roots are 0.0634 m
+    // from the flange (the hand's body ends at about 0.058 m).
     g.max_opening_m = 0.08;
     g.finger_depth_m = 0.05;
     g.finger_width_m = 0.02;
@@ -171,7 +172,9 @@ GripperSpec ParseGripperYaml(const std::string& text, const std::string& source)
                                   "finger_depth_m, finger_width_m, finger_thickness_m, "
                                   "palm_size_m, tcp_from_fingertip_m, tcp_offset.");
     }
-    seen.insert(key);
+    if (!seen.insert(key).second) {
+      throw std::invalid_argument("gripper " + source + ": key '" + key + "' appears twice.");
+    }
   }
   for (const std::string& key : kRequired) {
     if (!seen.count(key)) {
@@ -179,7 +182,10 @@ GripperSpec ParseGripperYaml(const std::string& text, const std::string& source)
     }
   }
   GripperSpec g;
-  g.name = root["name"] ? root["name"].as<std::string>() : source;
+  if (root["name"] && !root["name"].IsScalar()) {
+    throw std::invalid_argument("gripper " + source + ": 'name' must be a single word or string.");
+  }
+  g.name = root["name"] ? root["name"].Scalar() : source;
   g.max_opening_m = ReadScalar(source, root["max_opening_m"], "max_opening_m");
   g.min_opening_m =
       root["min_opening_m"] ? ReadScalar(source, root["min_opening_m"], "min_opening_m") : 0.0;

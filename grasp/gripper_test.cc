@@ -94,6 +94,10 @@ TEST(ParseGripperYaml, BadDescriptionsNameTheKeyAndTheRule) {
   EXPECT_THAT(ErrorOf("max_opening_m: [0.08"), HasSubstr("not valid YAML"));
   EXPECT_THAT(ErrorOf("- 1\n- 2\n"), HasSubstr("expected a map"));
   EXPECT_THAT(ErrorOf(Replace(kValidYaml, "rpy_rad", "rpy")), HasSubstr("tcp_offset.rpy"));
+  EXPECT_THAT(ErrorOf(Replace(kValidYaml, "name: test-hand", "name: [1, 2]")),
+              HasSubstr("'name' must be a single word"));
+  EXPECT_THAT(ErrorOf(std::string(kValidYaml) + "finger_depth_m: 0.05\n"),
+              HasSubstr("'finger_depth_m' appears twice"));
 }
 
 class LoadGripperTest : public internal::ScratchDirTest {};

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "sqgrasp/pipeline/internal/parallel.h"
+#include "sqgrasp/grasp/internal/parallel.h"
 
 namespace sqgrasp {
 namespace {
@@ -57,7 +57,10 @@ std::vector<Eigen::Vector3d> ObstaclePoints(const std::vector<Eigen::Vector3d>& 
     ++sum.count;
   }
   obstacles.reserve(cells.size());
-  for (const auto& [key, sum] : cells) obstacles.push_back(sum.total / sum.count);
+  for (const auto& [key, sum] : cells) {
+    if (sum.count >= options.obstacle_min_points_per_cell)
+      obstacles.push_back(sum.total / sum.count);
+  }
   // Hash order is not deterministic across library versions; sort.
   std::sort(obstacles.begin(), obstacles.end(),
             [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -72,6 +75,7 @@ void PlannerOptions::Validate() const {
   scene.Validate();
   gripper.Validate();
   grasp.Validate();
+  CheckGripperReach(gripper, grasp);
   auto fail = [](const std::string& field, double value, const std::string& rule) {
     throw std::invalid_argument("PlannerOptions: " + field + " is " + Num(value) + "; " + rule +
                                 ".");
@@ -85,6 +89,9 @@ void PlannerOptions::Validate() const {
   }
   if (!(obstacle_min_height_m >= 0.0 && obstacle_min_height_m <= 0.1)) {
     fail("obstacle_min_height_m", obstacle_min_height_m, "it must be in [0, 0.1] m");
+  }
+  if (obstacle_min_points_per_cell < 1) {
+    fail("obstacle_min_points_per_cell", obstacle_min_points_per_cell, "it must be >= 1");
   }
 }
 
@@ -110,9 +117,16 @@ PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
     }
   }
   if (result.scene.segmentation.table && !models.empty()) {
-    const CollisionWorld world(models, result.scene.segmentation.table->plane,
-                               ObstaclePoints(points, result.scene.segmentation, options_),
-                               sensor_origin, options_.grasp.model_sample_spacing_m);
+    // Samples closer than the thinnest body, so that no body crosses a
+    // model's surface between them.
+    const GripperSpec& g = options_.gripper;
+    const double thinnest =
+        std::min({g.finger_width_m, g.finger_thickness_m, g.palm_size_m.minCoeff()});
+    const CollisionWorld world(
+        models, result.scene.segmentation.table->plane,
+        ObstaclePoints(points, result.scene.segmentation, options_), sensor_origin,
+        std::max(1e-3, std::min(options_.grasp.model_sample_spacing_m, 0.4 * thinnest)),
+        options_.scene.num_threads);
     auto plan_one = [&](std::size_t k) {
       if (model_of[k] < 0) return;
       ObjectGrasps grasps = PlanObjectGrasps(world, model_of[k], options_.gripper, options_.grasp);

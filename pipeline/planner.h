@@ -23,9 +23,12 @@ struct PlannerOptions {
   double obstacle_voxel_m = 0.01;
   /// ... within this distance of the objects' bounding box, ...
   double obstacle_margin_m = 0.3;
-  /// ... and more than this above the table (lower points are table noise;
-  /// the table itself is the plane).
+  /// ... more than this above the table (lower points are table noise; the
+  /// table itself is the plane) ...
   double obstacle_min_height_m = 0.01;
+  /// ... and in a cell with at least this many input points (a single point
+  /// in a cell is sensor noise: a flying pixel, a stereo speck).
+  int obstacle_min_points_per_cell = 2;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;

@@ -66,9 +66,10 @@ TEST(Planner, DemoSceneEveryObjectGetsValidGrasps) {
 }
 
 TEST(Planner, UprightBoxInASceneIsClosedAcrossItsSmallerSide) {
-  // 5 cm x 8 cm x 12 cm box, turned by 0.5 rad, and a can beside it.
+  // 6 cm x 7 cm x 12 cm box (both sides fit the 8 cm opening), turned by
+  // 0.5 rad, and a can beside it.
   const std::vector<Superquadric> objects = {
-      StandingSuperquadric(0.0, 0.0, {0.025, 0.04, 0.06}, 0.1, 0.1, 0.5),
+      StandingSuperquadric(0.0, 0.0, {0.03, 0.035, 0.06}, 0.1, 0.1, 0.5),
       StandingSuperquadric(0.05, 0.15, {0.03, 0.03, 0.05}, 0.1, 1.0)};
   const Eigen::Isometry3d X_WC = LookAtCamera(Vector3d(-0.5, 0.2, 0.55), Vector3d(0, 0.05, 0.04));
   std::mt19937_64 rng(3);
@@ -189,7 +190,9 @@ TEST(PlannerOnScans, MilkCloroxDetergent) {
 }
 
 TEST(PlannerOnScans, SixPack) {
-  CheckScanGrasps("region_growing_rgb_tutorial.pcd", std::nullopt, 100, 0);
+  // Kinect clutter: 50 segments, most of them furniture, slivers or wider
+  // than the hand; the bottles' tops and a few small pieces are graspable.
+  CheckScanGrasps("region_growing_rgb_tutorial.pcd", std::nullopt, 100, 3);
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "sqgrasp/pipeline/internal/parallel.h"
+#include "sqgrasp/grasp/internal/parallel.h"
 
 namespace sqgrasp {
 namespace {

@@ -19,7 +19,7 @@ struct PinholeCamera {
   double fy = 540.0;
   double cx = 319.5;
   double cy = 239.5;
-  /// Returns beyond this range are dropped, metres.
+  /// Returns deeper than this (along the optical axis z) are dropped, metres.
   double max_range_m = 3.0;
 };
 

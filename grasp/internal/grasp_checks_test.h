@@ -65,6 +65,28 @@ inline ::testing::AssertionResult GraspMeetsInvariants(const Grasp& grasp, const
                                            << " rad from the closing line, cone " << cone;
     }
   }
+  // Contacts on the closing line through the TCP, on either side of it.
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d d = grasp.contact_W[k] - tcp;
+    if ((d - d.dot(y) * y).norm() > 1e-9) {
+      return ::testing::AssertionFailure() << "contact " << k << " is off the closing line";
+    }
+  }
+  if (!((grasp.contact_W[0] - tcp).dot(y) < 0.0 && (grasp.contact_W[1] - tcp).dot(y) > 0.0)) {
+    return ::testing::AssertionFailure() << "contacts not on the -y and +y sides of the TCP";
+  }
+  // A right-handed frame, x = y × z.
+  const Eigen::Matrix3d R = grasp.X_WG.linear();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-9 ||
+      (R.col(0) - y.cross(a)).norm() > 1e-9) {
+    return ::testing::AssertionFailure() << "the grasp frame is not right-handed with x = y × z";
+  }
+  // Deep enough: the closing line and the pads meet the object.
+  const double depth = along + sq.Support(-a);  // TCP's depth past the object's near end
+  if (depth < options.min_insertion_m - 1e-9 ||
+      depth + gripper.tcp_from_fingertip_m < options.min_pad_overlap_m - 1e-9) {
+    return ::testing::AssertionFailure() << "the TCP is only " << depth << " m into the object";
+  }
   if (!((grasp.pregrasp_W - (tcp - options.pregrasp_distance_m * a)).norm() < 1e-9)) {
     return ::testing::AssertionFailure() << "pre-grasp not back along the approach";
   }

@@ -25,8 +25,12 @@ mode_t NewFileMode() {
 
 }  // namespace
 
-void WriteFileAtomically(const std::string& caller, const std::string& path,
-                         const std::string& bytes) {
+namespace {
+
+// Writes `bytes` to a new temporary file beside `path`, flushed and closed,
+// and returns its name; `path` is not touched.
+std::string WriteTemporary(const std::string& caller, const std::string& path,
+                           const std::string& bytes) {
   namespace fs = std::filesystem;
   const auto bad_path = [&caller](const std::string& problem) {
     throw std::invalid_argument(caller + ": " + problem);
@@ -41,6 +45,14 @@ void WriteFileAtomically(const std::string& caller, const std::string& path,
   if (!fs::is_directory(directory, error)) {
     bad_path("output directory '" + directory.string() + "' of '" + path +
              "' does not exist; create it first.");
+  }
+  // A rename would replace a device, pipe or socket (/dev/full, /dev/stdout)
+  // by a regular file.
+  const fs::file_status status = fs::status(target, error);
+  // (A directory is left to the rename, which fails and says so.)
+  if (fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status)) {
+    bad_path("output '" + path +
+             "' exists and is not a regular file; pass a file path (leave out -o for stdout).");
   }
 
   const std::string pattern = (directory / ("." + name + ".tmp-XXXXXX")).string();
@@ -74,11 +86,44 @@ void WriteFileAtomically(const std::string& caller, const std::string& path,
     throw std::runtime_error(caller + ": writing '" + path + "' failed while closing (" +
                              ErrnoText(close_error) + "); check the free space.");
   }
+  return temporary;
+}
+
+void Commit(const std::string& caller, const std::string& temporary, const std::string& path) {
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {
     const int rename_error = errno;
     ::unlink(temporary.c_str());
-    bad_path("cannot replace '" + path + "' (" + ErrnoText(rename_error) +
-             "); check that it is not a directory and that its directory is writable.");
+    throw std::invalid_argument(caller + ": cannot replace '" + path + "' (" +
+                                ErrnoText(rename_error) +
+                                "); check that it is not a directory and that its directory is "
+                                "writable.");
+  }
+}
+
+}  // namespace
+
+void WriteFileAtomically(const std::string& caller, const std::string& path,
+                         const std::string& bytes) {
+  Commit(caller, WriteTemporary(caller, path, bytes), path);
+}
+
+void WriteFilesAtomically(const std::string& caller,
+                          const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::string> temporaries;
+  try {
+    for (const auto& [path, bytes] : files)
+      temporaries.push_back(WriteTemporary(caller, path, bytes));
+  } catch (...) {
+    for (const std::string& temporary : temporaries) ::unlink(temporary.c_str());
+    throw;
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    try {
+      Commit(caller, temporaries[i], files[i].first);
+    } catch (...) {
+      for (std::size_t j = i + 1; j < files.size(); ++j) ::unlink(temporaries[j].c_str());
+      throw;
+    }
   }
 }
 

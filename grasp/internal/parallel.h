@@ -1,6 +1,6 @@
 #pragma once
 
-// Not installed: how the pipeline runs one task per object.
+// Not installed: how the grasp and pipeline modules run one task per object.
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
