@@ -43,3 +43,11 @@ if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
   set_target_properties(sqgrasp-bench-plan PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
+
+if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
+  add_executable(sqgrasp-bench-robot robot_benchmark.cc)
+  target_link_libraries(sqgrasp-bench-robot PRIVATE sqgrasp::robot benchmark::benchmark)
+  target_compile_options(sqgrasp-bench-robot PRIVATE ${SQGRASP_WARNINGS})
+  set_target_properties(sqgrasp-bench-robot PROPERTIES
+      RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
