@@ -44,6 +44,8 @@ bench: build
 	$(BUILD_DIR)/bin/sqgrasp-bench-segment --fit -o $(BUILD_DIR)/bench/segment.json
 	$(BUILD_DIR)/bin/sqgrasp-bench-plan --benchmark_out=$(BUILD_DIR)/bench/plan.json \
 	  --benchmark_out_format=json
+	$(BUILD_DIR)/bin/sqgrasp-bench-robot --benchmark_out=$(BUILD_DIR)/bench/robot.json \
+	  --benchmark_out_format=json
 	$(BUILD_DIR)/bin/sqgrasp-bench-fit -o $(BUILD_DIR)/bench/fit.json
 
 # Fuzzes the PCD/PLY readers in build-fuzz/ (clang-14, ASan + UBSan).

@@ -1,6 +1,6 @@
 add_executable(sqgrasp sqgrasp_main.cc cli_io.cc plan_io.cc)
 target_link_libraries(sqgrasp PRIVATE sqgrasp::pipeline sqgrasp::fitting sqgrasp::perception
-    sqgrasp::synthetic sqgrasp::grasp sqgrasp::viewer
+    sqgrasp::synthetic sqgrasp::grasp sqgrasp::viewer sqgrasp::robot
     nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_options(sqgrasp PRIVATE ${SQGRASP_WARNINGS})
 target_compile_definitions(sqgrasp PRIVATE SQGRASP_VERSION="${PROJECT_VERSION}")

@@ -583,6 +583,51 @@ TEST_F(CliTest, DemoWritesJsonAndViewerToCurrentDirectory) {
   EXPECT_EQ(page.find("<img"), std::string::npos);
 }
 
+TEST_F(CliTest, ReachBuildInfoAndQuery) {
+  const CliRun build = Run({"reach", "build", "--robot", "ur5e", "--resolution", "0.2", "--threads",
+                            "2", "-o", "ur5e.sqrm"});
+  ASSERT_EQ(build.exit_code, 0) << build.err;
+  EXPECT_EQ(build.out, "");
+  EXPECT_THAT(build.err, HasSubstr("self-collision not yet"));
+  const CliRun info = Run({"reach", "info", "ur5e.sqrm"});
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const Json i = Json::parse(info.out);
+  EXPECT_EQ(i.at("robot"), "ur5e");
+  EXPECT_EQ(i.at("spheres"), 1000);
+  EXPECT_EQ(i.at("poses_per_sphere"), 50);
+  EXPECT_FALSE(i.at("self_collision_checked").get<bool>());
+  std::size_t spheres = 0;
+  for (const Json& bin : i.at("ri_histogram")) spheres += bin.at("spheres").get<std::size_t>();
+  EXPECT_EQ(spheres, 1000u);
+  // In front of the arm at table height (negative numbers as words), and far away.
+  const CliRun near =
+      Run({"reach", "query", "ur5e.sqrm", "0.4", "-0.2", "0.3", "0", "1", "0", "0"});
+  ASSERT_EQ(near.exit_code, 0) << near.err;
+  const Json n = Json::parse(near.out);
+  EXPECT_GT(n.at("reachability").get<double>(), 0.0);
+  EXPECT_LE(n.at("reachability").get<double>(), 100.0);
+  const CliRun far = Run({"reach", "query", "ur5e.sqrm", "3", "0", "0", "1", "0", "0", "0"});
+  ASSERT_EQ(far.exit_code, 0) << far.err;
+  EXPECT_EQ(Json::parse(far.out).at("reachability").get<double>(), 0.0);
+  EXPECT_TRUE(Json::parse(far.out).at("seed").is_null());
+}
+
+TEST_F(CliTest, ReachRejectsBadInputWithoutWritingFiles) {
+  ExpectUsageError({"reach", "build", "--robot", "kuka", "-o", "m.sqrm"}, "--robot 'kuka'");
+  ExpectUsageError({"reach", "build", "--poses-per-sphere", "7", "-o", "m.sqrm"},
+                   "--poses-per-sphere is 7");
+  ExpectUsageError({"reach", "build", "--resolution", "0", "-o", "m.sqrm"}, "resolution_m is 0");
+  ExpectUsageError({"reach", "info", "missing.sqrm"}, "cannot be opened");
+  std::ofstream(dir_ / "foreign.sqrm") << "# .PCD v0.7\n";
+  ExpectUsageError({"reach", "info", "foreign.sqrm"}, "not an sqgrasp reachability map");
+  ASSERT_EQ(Run({"reach", "build", "--resolution", "0.25", "-o", "ok.sqrm"}).exit_code, 0);
+  const std::string bytes = ReadFile(dir_ / "ok.sqrm");
+  std::ofstream(dir_ / "cut.sqrm", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  ExpectUsageError({"reach", "info", "cut.sqrm"}, "cut.sqrm");
+  ExpectUsageError({"reach", "query", "ok.sqrm", "0", "0", "0", "1", "0", "0"}, "POSE");
+  ExpectUsageError({"reach", "query", "ok.sqrm", "0", "0", "0", "2", "0", "0", "0"}, "has norm 2");
+}
+
 // `make demo`'s page, opened in headless Chromium (software WebGL): it must
 // reach "ready" with the five objects and their best grasps drawn.
 TEST_F(CliTest, DemoPageRendersInChromium) {

@@ -3,6 +3,7 @@
 // 2 bad input or usage, 1 unexpected internal failure (DESIGN.md §2).
 
 #include <malloc.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
@@ -34,6 +35,8 @@
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
 #include "sqgrasp/pipeline/scene.h"
+#include "sqgrasp/robot/reach_map.h"
+#include "sqgrasp/robot/ur_kinematics.h"
 #include "sqgrasp/synthetic/depth_camera.h"
 #include "sqgrasp/synthetic/view.h"
 #include "sqgrasp/viewer/html_view.h"
@@ -97,6 +100,17 @@ struct SegmentArgs {
 struct DemoArgs {
   std::string output = "demo.json";
   std::string html = "demo.html";
+};
+
+struct ReachArgs {
+  std::string robot = "ur5";
+  double resolution = 0.08;
+  double radius = 1.0;
+  int poses_per_sphere = 50;
+  int threads = 0;
+  std::string map;
+  std::vector<double> pose;
+  std::string output;
 };
 
 struct PlanArgs {
@@ -612,6 +626,146 @@ void AddSegmentCommand(CLI::App& app, SegmentArgs* args) {
       "1 internal error.");
 }
 
+UrParameters ReachRobot(const std::string& name) {
+  if (name == "ur5") return Ur5Parameters();
+  if (name == "ur5e") return Ur5eParameters();
+  throw UsageError("--robot '" + name +
+                   "' is not available yet, use ur5 or ur5e (panda and URDF robots come with "
+                   "the robot issue)");
+}
+
+int RunReachBuild(const ReachArgs& args) {
+  const UrParameters ur = ReachRobot(args.robot);
+  ReachMapOptions options;
+  options.resolution_m = args.resolution;
+  options.radius_m = args.radius;
+  options.num_threads = args.threads;
+  if (args.poses_per_sphere < 5 || args.poses_per_sphere % 5 != 0) {
+    throw UsageError("--poses-per-sphere is " + std::to_string(args.poses_per_sphere) +
+                     ", pass a multiple of 5 (5 elevations x N/5 azimuths; Reuleaux: 50)");
+  }
+  options.azimuth_samples = args.poses_per_sphere / 5;
+  options.elevation_samples = 5;
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  CheckOutputPath(args.output);
+  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  const Clock::time_point start = Clock::now();
+  const ReachabilityMap map =
+      ReachabilityMap::BuildUr(ur, options, [&](std::size_t done, std::size_t total) {
+        if (!terminal) return;
+        const double seconds = MillisecondsSince(start) / 1000.0;
+        const double eta = done > 0 ? seconds * (total - done) / done : 0.0;
+        std::fprintf(stderr, "\rsqgrasp reach build: %5.1f %% of %zu spheres, ETA %.0f s   ",
+                     100.0 * done / total, total, eta);
+      });
+  const double build_s = MillisecondsSince(start) / 1000.0;
+  if (terminal) std::fprintf(stderr, "\n");
+  WriteFileAtomically(args.output, map.Serialize());
+  std::fprintf(stderr,
+               "sqgrasp reach build: %s, %zu spheres x %d poses in %.2f s, %zu reachable poses; "
+               "wrote %s (joint limits checked, self-collision not yet)\n",
+               map.robot().c_str(), map.num_voxels(), options.poses_per_sphere(), build_s,
+               map.num_reachable_poses(), args.output.c_str());
+  return kExitSuccess;
+}
+
+Json ReachInfo(const ReachabilityMap& map) {
+  Json info;
+  info["schema"] = "sqgrasp-reach-info/1";
+  info["robot"] = map.robot();
+  info["resolution_m"] = map.options().resolution_m;
+  info["radius_m"] = map.options().radius_m;
+  info["poses_per_sphere"] = map.options().poses_per_sphere();
+  info["cells_per_axis"] = map.cells_per_axis();
+  info["spheres"] = map.num_voxels();
+  const std::vector<std::size_t> histogram = map.Histogram();
+  info["reachable_poses"] = map.num_reachable_poses();
+  info["self_collision_checked"] = map.self_collision_checked();
+  Json bins = Json::array();
+  for (std::size_t i = 0; i < histogram.size(); ++i) {
+    bins.push_back({{"ri_from", 10 * i}, {"ri_to", 10 * (i + 1)}, {"spheres", histogram[i]}});
+  }
+  info["ri_histogram"] = bins;
+  return info;
+}
+
+int RunReachInfo(const ReachArgs& args) {
+  if (!args.output.empty()) CheckOutputPath(args.output);
+  EmitDocument(ReachInfo(ReachabilityMap::Load(args.map)), args.output);
+  return kExitSuccess;
+}
+
+int RunReachQuery(const ReachArgs& args) {
+  if (!args.output.empty()) CheckOutputPath(args.output);
+  // The same 7 numbers as --camera-pose: X Y Z QW QX QY QZ.
+  Eigen::Isometry3d X_B6;
+  try {
+    X_B6 = ParseCameraPose(args.pose);
+  } catch (const UsageError& e) {
+    std::string message = e.what();
+    const std::string from = "--camera-pose";
+    if (message.compare(0, from.size(), from) == 0) message.replace(0, from.size(), "the pose");
+    throw UsageError(message);
+  }
+  const ReachabilityMap map = ReachabilityMap::Load(args.map);
+  Json result;
+  result["schema"] = "sqgrasp-reach-query/1";
+  result["robot"] = map.robot();
+  result["reachability"] = map.Reachability(X_B6.translation());
+  const std::optional<ReachabilityMap::Seed> seed = map.NearestSeed(X_B6);
+  if (seed) {
+    Json joints = Json::array();
+    for (int j = 0; j < 6; ++j) joints.push_back(seed->q[j]);
+    result["seed"] = {{"pose_index", seed->pose}, {"joints_rad", joints}};
+  } else {
+    result["seed"] = nullptr;
+  }
+  EmitDocument(result, args.output);
+  return kExitSuccess;
+}
+
+void AddReachCommand(CLI::App& app, ReachArgs* args) {
+  CLI::App* reach = app.add_subcommand(
+      "reach", "Reachability maps of a robot arm (thesis ch. 4.3, Reuleaux): build, query, info.");
+  reach->require_subcommand(1);
+  CLI::App* build = reach->add_subcommand(
+      "build",
+      "Build a reachability map: a sphere per voxel of a cube around the base, poses on it "
+      "pointing at its centre, closed-form IK with joint limits per pose, RI = 100 R/N.");
+  build->add_option("--robot", args->robot, "ur5 or ur5e (DH base frame, flange tip).")
+      ->capture_default_str();
+  build->add_option("--resolution", args->resolution, "Voxel size, metres.")->capture_default_str();
+  build->add_option("--radius", args->radius, "Half-side of the cube around the base, metres.")
+      ->capture_default_str();
+  build
+      ->add_option("--poses-per-sphere", args->poses_per_sphere,
+                   "Poses per sphere: 5 elevations x N/5 azimuths.")
+      ->capture_default_str();
+  build->add_option("--threads", args->threads, "Threads (0: all cores).")->capture_default_str();
+  build->add_option("-o,--output", args->output, "Where to write the map (sqgrasp format).")
+      ->required()
+      ->type_name("MAP");
+  CLI::App* query = reach->add_subcommand(
+      "query",
+      "RI of the voxel holding a position (whatever the orientation; 0 outside the map) "
+      "and the nearest stored pose's joint solution, as JSON.");
+  query->add_option("MAP", args->map, "A map from `sqgrasp reach build`.")->required();
+  query->add_option("POSE", args->pose, "Flange pose in the base frame: X Y Z QW QX QY QZ.")
+      ->expected(7)
+      ->required()
+      ->type_name("X Y Z QW QX QY QZ");
+  query->add_option("-o,--output", args->output, "Write the JSON to FILE instead of stdout.");
+  CLI::App* info = reach->add_subcommand("info",
+                                         "The map's robot, sampling, counts and RI "
+                                         "histogram, as JSON.");
+  info->add_option("MAP", args->map, "A map from `sqgrasp reach build`.")->required();
+  info->add_option("-o,--output", args->output, "Write the JSON to FILE instead of stdout.");
+}
+
 void AddDemoCommand(CLI::App& app, DemoArgs* args) {
   CLI::App* demo = app.add_subcommand(
       "demo",
@@ -703,7 +857,7 @@ std::vector<std::string> ReversedArguments(int argc, char** argv) {
 std::string MessagePrefix(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "fit" || arg == "segment" || arg == "demo" || arg == "plan") {
+    if (arg == "fit" || arg == "segment" || arg == "demo" || arg == "plan" || arg == "reach") {
       return "sqgrasp " + arg + ": ";
     }
   }
@@ -729,6 +883,8 @@ int Main(int argc, char** argv) {
   AddFitCommand(app, &fit_args);
   AddSegmentCommand(app, &segment_args);
   AddDemoCommand(app, &demo_args);
+  ReachArgs reach_args;
+  AddReachCommand(app, &reach_args);
 
   const std::string prefix = MessagePrefix(argc, argv);
   try {
@@ -746,6 +902,12 @@ int Main(int argc, char** argv) {
     if (app.got_subcommand("fit")) return RunFit(fit_args);
     if (app.got_subcommand("segment")) return RunSegment(segment_args);
     if (app.got_subcommand("demo")) return RunDemo(demo_args);
+    if (app.got_subcommand("reach")) {
+      CLI::App* reach = app.get_subcommand("reach");
+      if (reach->got_subcommand("build")) return RunReachBuild(reach_args);
+      if (reach->got_subcommand("query")) return RunReachQuery(reach_args);
+      if (reach->got_subcommand("info")) return RunReachInfo(reach_args);
+    }
     std::cerr << prefix << "no command given, run with --help" << std::endl;
     return kExitUsage;
   } catch (const UsageError& e) {

@@ -1,7 +1,8 @@
 sqgrasp_module(robot
-  SOURCES ur_kinematics.cc capsule.cc
-  DEPS Eigen3::Eigen)
+  SOURCES ur_kinematics.cc capsule.cc reach_map.cc
+  DEPS Eigen3::Eigen
+  PRIVATE_DEPS TBB::tbb)
 
 sqgrasp_test(robot_test
-  SOURCES ur_kinematics_test.cc capsule_test.cc
+  SOURCES ur_kinematics_test.cc capsule_test.cc reach_map_test.cc
   DEPS sqgrasp::robot)

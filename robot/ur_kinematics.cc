@@ -123,8 +123,8 @@ std::vector<JointVector6> UrInverseKinematics(const UrParameters& ur,
         continue;
       }
       for (const double q3 : {q3_abs, -q3_abs}) {
-        const double q2 = std::atan2(py, px) -
-                          std::atan2(ur.a3 * std::sin(q3), ur.a2 + ur.a3 * std::cos(q3));
+        const double q2 =
+            std::atan2(py, px) - std::atan2(ur.a3 * std::sin(q3), ur.a2 + ur.a3 * std::cos(q3));
         const double q234 = std::atan2(X_14.linear()(1, 0), X_14.linear()(0, 0));
         JointVector6 q;
         q << q1, q2, q3, q234 - q2 - q3, q5, q6;

@@ -47,6 +47,7 @@ Eigen::Isometry3d UrForwardKinematics(const UrParameters& ur, const JointVector6
 /// is inside the joint's limits, else shifted by ±2π into them; solutions
 /// outside the limits are dropped. At the wrist singularity (sin q5 = 0)
 /// q6 is set to 0 (q4 + q6 is then what is determined).
-std::vector<JointVector6> UrInverseKinematics(const UrParameters& ur, const Eigen::Isometry3d& X_B6);
+std::vector<JointVector6> UrInverseKinematics(const UrParameters& ur,
+                                              const Eigen::Isometry3d& X_B6);
 
 }  // namespace sqgrasp

@@ -1,0 +1,380 @@
+#include "sqgrasp/robot/reach_map.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+namespace sqgrasp {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr char kMagic[8] = {'S', 'Q', 'G', 'R', 'M', 'A', 'P', '\0'};
+constexpr std::uint32_t kFormatVersion = 1;
+
+std::string Num(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+std::uint64_t Fnv1a(const char* data, std::size_t size) {
+  std::uint64_t hash = 1469598103934665603ull;
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= static_cast<unsigned char>(data[i]);
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+template <typename T>
+void Put(std::string* out, const T& value) {
+  out->append(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+
+template <typename T>
+void PutArray(std::string* out, const std::vector<T>& values) {
+  out->append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+}
+
+// Reads fixed-size fields from a byte string; every read is bounds-checked.
+class Reader {
+ public:
+  Reader(const std::string& bytes, std::size_t end, const std::string& source)
+      : bytes_(bytes), end_(end), source_(source) {}
+  template <typename T>
+  T Get(const char* what) {
+    T value;
+    Need(sizeof(T), what);
+    std::memcpy(&value, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return value;
+  }
+  template <typename T>
+  std::vector<T> GetArray(std::uint64_t count, const char* what) {
+    if (count > (end_ - at_) / sizeof(T)) Truncated(what);
+    std::vector<T> values(count);
+    std::memcpy(values.data(), bytes_.data() + at_, count * sizeof(T));
+    at_ += count * sizeof(T);
+    return values;
+  }
+  std::string GetString(std::uint32_t size, const char* what) {
+    Need(size, what);
+    std::string value = bytes_.substr(at_, size);
+    at_ += size;
+    return value;
+  }
+  std::size_t position() const { return at_; }
+
+ private:
+  void Need(std::size_t size, const char* what) {
+    if (size > end_ - at_) Truncated(what);
+  }
+  [[noreturn]] void Truncated(const char* what) {
+    throw std::invalid_argument("reachability map " + source_ + ": truncated in the " + what +
+                                "; the file is incomplete, build it again.");
+  }
+  const std::string& bytes_;
+  std::size_t end_;
+  std::size_t at_ = 0;
+  std::string source_;
+};
+
+}  // namespace
+
+void ReachMapOptions::Validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    throw std::invalid_argument("ReachMapOptions: " + field + " is " + Num(value) + "; " + rule +
+                                ".");
+  };
+  if (!(resolution_m >= 0.005 && resolution_m <= 1.0)) {
+    fail("resolution_m", resolution_m, "it must be in [0.005, 1] m");
+  }
+  if (!(radius_m >= resolution_m && radius_m <= 5.0)) {
+    fail("radius_m", radius_m, "it must be in [resolution_m, 5] m");
+  }
+  if (std::ceil(2.0 * radius_m / resolution_m) > 1000) {
+    fail("radius_m / resolution_m", radius_m / resolution_m,
+         "the grid may have at most 1000 "
+         "voxels per axis");
+  }
+  if (azimuth_samples < 1 || azimuth_samples > 360) {
+    fail("azimuth_samples", azimuth_samples, "it must be in [1, 360]");
+  }
+  if (elevation_samples < 1 || elevation_samples > 180) {
+    fail("elevation_samples", elevation_samples, "it must be in [1, 180]");
+  }
+  if (roll_samples < 1 || roll_samples > 36)
+    fail("roll_samples", roll_samples, "it must be in [1, 36]");
+  if (poses_per_sphere() > 65535) {
+    fail("poses per sphere", poses_per_sphere(), "it must be at most 65535");
+  }
+  if (num_threads < 0) fail("num_threads", num_threads, "it must be >= 0 (0: all cores)");
+}
+
+std::vector<SpherePose> SpherePoses(const ReachMapOptions& options) {
+  std::vector<SpherePose> poses;
+  for (int e = 0; e < options.elevation_samples; ++e) {
+    const double elevation = -0.5 * kPi + (e + 0.5) * kPi / options.elevation_samples;
+    for (int a = 0; a < options.azimuth_samples; ++a) {
+      const double azimuth = a * 2.0 * kPi / options.azimuth_samples;
+      const Eigen::Vector3d u(std::cos(elevation) * std::cos(azimuth),
+                              std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      for (int r = 0; r < options.roll_samples; ++r) {
+        poses.push_back({u, r * 2.0 * kPi / options.roll_samples});
+      }
+    }
+  }
+  return poses;
+}
+
+Eigen::Isometry3d SpherePoseTransform(const ReachMapOptions& options, const SpherePose& pose,
+                                      const Eigen::Vector3d& center_B) {
+  const Eigen::Vector3d z = -pose.direction;
+  // x: the base's z projected normal to the approach (x along the world
+  // x when the approach is vertical), then the roll about z.
+  Eigen::Vector3d x = Eigen::Vector3d::UnitZ() - z.z() * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX() - z.x() * z;
+  x.normalize();
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = R * Eigen::AngleAxisd(pose.roll_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() = center_B + 0.5 * options.resolution_m * pose.direction;
+  return X;
+}
+
+Eigen::Vector3d ReachabilityMap::VoxelCenter(int i, int j, int k) const {
+  const double res = options_.resolution_m;
+  return Eigen::Vector3d(min_ + (i + 0.5) * res, min_ + (j + 0.5) * res, min_ + (k + 0.5) * res);
+}
+
+int ReachabilityMap::VoxelIndex(const Eigen::Vector3d& p_B) const {
+  if (n_ == 0 || !p_B.allFinite()) return -1;
+  const Eigen::Vector3d cell = (p_B.array() - min_) / options_.resolution_m;
+  if ((cell.array() < 0.0).any() || (cell.array() >= n_).any()) return -1;
+  const int i = static_cast<int>(cell.x()), j = static_cast<int>(cell.y()),
+            k = static_cast<int>(cell.z());
+  return (k * n_ + j) * n_ + i;
+}
+
+double ReachabilityMap::Reachability(const Eigen::Vector3d& p_B) const {
+  const int v = VoxelIndex(p_B);
+  return v < 0 ? 0.0 : ri_[v];
+}
+
+std::optional<ReachabilityMap::Seed> ReachabilityMap::NearestSeed(
+    const Eigen::Isometry3d& X_B6) const {
+  // The map files a pose under the sphere it points at.
+  const int v = VoxelIndex(X_B6.translation() + 0.5 * options_.resolution_m * X_B6.linear().col(2));
+  if (v < 0 || first_pose_[v] == first_pose_[v + 1]) return std::nullopt;
+  // At most poses_per_sphere() candidates: constant time for a given map.
+  const Eigen::Matrix3d R = X_B6.linear();
+  double best = -1e9;
+  Seed seed;
+  for (std::uint32_t i = first_pose_[v]; i < first_pose_[v + 1]; ++i) {
+    const Eigen::Matrix3d& S = sphere_rotations_[pose_index_[i]];
+    const double alignment = (R.array() * S.array()).sum();  // trace(Rᵀ S)
+    if (alignment > best) {
+      best = alignment;
+      seed.pose = pose_index_[i];
+      for (int j = 0; j < 6; ++j) seed.q[j] = joints_[6 * i + j];
+    }
+  }
+  return seed;
+}
+
+std::vector<std::size_t> ReachabilityMap::Histogram() const {
+  std::vector<std::size_t> bins(10, 0);
+  for (const float ri : ri_) bins[std::min(9, static_cast<int>(ri / 10.0f))]++;
+  return bins;
+}
+
+ReachabilityMap ReachabilityMap::BuildUr(const UrParameters& ur, const ReachMapOptions& options,
+                                         const Progress& progress) {
+  options.Validate();
+  ur.Validate();
+  ReachabilityMap map;
+  map.robot_ = ur.name;
+  map.options_ = options;
+  map.n_ = static_cast<int>(std::ceil(2.0 * options.radius_m / options.resolution_m - 1e-9));
+  map.min_ = -0.5 * map.n_ * options.resolution_m;
+  map.sphere_poses_ = SpherePoses(options);
+  for (const SpherePose& pose : map.sphere_poses_) {
+    map.sphere_rotations_.push_back(
+        SpherePoseTransform(options, pose, Eigen::Vector3d::Zero()).linear());
+  }
+  const std::size_t num_voxels = static_cast<std::size_t>(map.n_) * map.n_ * map.n_;
+  const int per_sphere = options.poses_per_sphere();
+  // Farther from the shoulder than this, nothing is reachable (a bound on
+  // the distance from the shoulder to the flange, plus the sphere radius).
+  const Eigen::Vector3d shoulder(0.0, 0.0, ur.d1);
+  const double reach = std::abs(ur.a2) + std::abs(ur.a3) + std::hypot(ur.d4, ur.d5) +
+                       std::abs(ur.d6) + 0.5 * options.resolution_m;
+
+  // Per voxel: the reachable pose indices and their first solution.
+  std::vector<std::vector<std::uint16_t>> reachable(num_voxels);
+  std::vector<std::vector<float>> joints(num_voxels);
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  auto build_voxel = [&](std::size_t v) {
+    const int i = static_cast<int>(v % map.n_), j = static_cast<int>((v / map.n_) % map.n_),
+              k = static_cast<int>(v / (static_cast<std::size_t>(map.n_) * map.n_));
+    const Eigen::Vector3d c = map.VoxelCenter(i, j, k);
+    if ((c - shoulder).norm() <= reach + 0.5 * std::sqrt(3.0) * options.resolution_m) {
+      for (int p = 0; p < per_sphere; ++p) {
+        const std::vector<JointVector6> solutions =
+            UrInverseKinematics(ur, SpherePoseTransform(options, map.sphere_poses_[p], c));
+        if (solutions.empty()) continue;
+        reachable[v].push_back(static_cast<std::uint16_t>(p));
+        for (int q = 0; q < 6; ++q) joints[v].push_back(static_cast<float>(solutions.front()[q]));
+      }
+    }
+    const std::size_t count = ++done;
+    if (progress && (count % 256 == 0 || count == num_voxels)) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(count, num_voxels);
+    }
+  };
+  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_voxels, 16),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        for (std::size_t v = range.begin(); v != range.end(); ++v) build_voxel(v);
+                      });
+  });
+  // Merge in voxel order: the same map whatever the scheduling.
+  map.ri_.resize(num_voxels);
+  map.first_pose_.assign(num_voxels + 1, 0);
+  for (std::size_t v = 0; v < num_voxels; ++v) {
+    map.ri_[v] = static_cast<float>(100.0 * reachable[v].size() / per_sphere);
+    map.first_pose_[v + 1] = map.first_pose_[v] + static_cast<std::uint32_t>(reachable[v].size());
+    map.pose_index_.insert(map.pose_index_.end(), reachable[v].begin(), reachable[v].end());
+    map.joints_.insert(map.joints_.end(), joints[v].begin(), joints[v].end());
+  }
+  return map;
+}
+
+std::string ReachabilityMap::Serialize() const {
+  std::string out(kMagic, sizeof(kMagic));
+  Put(&out, kFormatVersion);
+  Put(&out, static_cast<std::uint32_t>(robot_.size()));
+  out += robot_;
+  Put(&out, options_.resolution_m);
+  Put(&out, options_.radius_m);
+  Put(&out, static_cast<std::int32_t>(options_.azimuth_samples));
+  Put(&out, static_cast<std::int32_t>(options_.elevation_samples));
+  Put(&out, static_cast<std::int32_t>(options_.roll_samples));
+  Put(&out, static_cast<std::int32_t>(n_));
+  Put(&out, min_);
+  Put(&out, static_cast<std::uint8_t>(self_collision_checked_));
+  Put(&out, static_cast<std::uint64_t>(ri_.size()));
+  Put(&out, static_cast<std::uint64_t>(pose_index_.size()));
+  PutArray(&out, ri_);
+  PutArray(&out, first_pose_);
+  PutArray(&out, pose_index_);
+  PutArray(&out, joints_);
+  Put(&out, Fnv1a(out.data(), out.size()));
+  return out;
+}
+
+ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std::string& source) {
+  auto bad = [&source](const std::string& problem) {
+    throw std::invalid_argument("reachability map " + source + ": " + problem);
+  };
+  if (bytes.size() < sizeof(kMagic) + 4 + 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) {
+    bad("not an sqgrasp reachability map (no SQGRMAP header); build one with `sqgrasp reach "
+        "build`.");
+  }
+  const std::size_t body = bytes.size() - sizeof(std::uint64_t);
+  Reader in(bytes, body, source);
+  in.GetString(sizeof(kMagic), "header");
+  const auto version = in.Get<std::uint32_t>("header");
+  if (version != kFormatVersion) {
+    bad("format version " + std::to_string(version) + ", this sqgrasp reads version " +
+        std::to_string(kFormatVersion) + "; build the map again.");
+  }
+  ReachabilityMap map;
+  const auto name_size = in.Get<std::uint32_t>("header");
+  if (name_size > 256) bad("robot name of " + std::to_string(name_size) + " bytes; corrupt file.");
+  map.robot_ = in.GetString(name_size, "header");
+  map.options_.resolution_m = in.Get<double>("header");
+  map.options_.radius_m = in.Get<double>("header");
+  map.options_.azimuth_samples = in.Get<std::int32_t>("header");
+  map.options_.elevation_samples = in.Get<std::int32_t>("header");
+  map.options_.roll_samples = in.Get<std::int32_t>("header");
+  map.n_ = in.Get<std::int32_t>("header");
+  map.min_ = in.Get<double>("header");
+  map.self_collision_checked_ = in.Get<std::uint8_t>("header") != 0;
+  const auto num_voxels = in.Get<std::uint64_t>("header");
+  const auto num_poses = in.Get<std::uint64_t>("header");
+  try {
+    map.options_.Validate();
+  } catch (const std::invalid_argument& e) {
+    bad(std::string("corrupt header (") + e.what() + ")");
+  }
+  if (map.n_ < 1 || map.n_ > 1000 ||
+      num_voxels != static_cast<std::uint64_t>(map.n_) * map.n_ * map.n_ ||
+      !std::isfinite(map.min_) ||
+      num_poses > num_voxels * static_cast<std::uint64_t>(map.options_.poses_per_sphere())) {
+    bad("corrupt header (grid of " + std::to_string(map.n_) + " per axis, " +
+        std::to_string(num_voxels) + " voxels, " + std::to_string(num_poses) + " poses).");
+  }
+  if (Fnv1a(bytes.data(), body) != [&] {
+        std::uint64_t stored;
+        std::memcpy(&stored, bytes.data() + body, sizeof(stored));
+        return stored;
+      }()) {
+    bad("checksum mismatch; the file is corrupt or incomplete, build it again.");
+  }
+  map.ri_ = in.GetArray<float>(num_voxels, "RI array");
+  map.first_pose_ = in.GetArray<std::uint32_t>(num_voxels + 1, "pose offsets");
+  map.pose_index_ = in.GetArray<std::uint16_t>(num_poses, "pose indices");
+  map.joints_ = in.GetArray<float>(6 * num_poses, "joint solutions");
+  if (in.position() != body) bad("trailing bytes after the arrays; corrupt file.");
+  // The arrays must agree with each other (a checksum only guards against
+  // accidents).
+  const int per_sphere = map.options_.poses_per_sphere();
+  if (map.first_pose_.front() != 0 || map.first_pose_.back() != num_poses) {
+    bad("pose offsets do not cover the poses; corrupt file.");
+  }
+  for (std::size_t v = 0; v < num_voxels; ++v) {
+    const std::uint32_t count = map.first_pose_[v + 1] - map.first_pose_[v];
+    if (map.first_pose_[v + 1] < map.first_pose_[v] ||
+        count > static_cast<std::uint32_t>(per_sphere) ||
+        !(std::abs(map.ri_[v] - 100.0f * count / per_sphere) < 1e-3f)) {
+      bad("voxel " + std::to_string(v) + " is inconsistent; corrupt file.");
+    }
+  }
+  for (const std::uint16_t p : map.pose_index_) {
+    if (p >= per_sphere) bad("a pose index is out of range; corrupt file.");
+  }
+  map.sphere_poses_ = SpherePoses(map.options_);
+  for (const SpherePose& pose : map.sphere_poses_) {
+    map.sphere_rotations_.push_back(
+        SpherePoseTransform(map.options_, pose, Eigen::Vector3d::Zero()).linear());
+  }
+  return map;
+}
+
+ReachabilityMap ReachabilityMap::Load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::invalid_argument("reachability map " + path + ": cannot be opened; check the path.");
+  }
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) throw std::invalid_argument("reachability map " + path + ": cannot be read.");
+  return Deserialize(bytes.str(), path);
+}
+
+}  // namespace sqgrasp

@@ -1,0 +1,121 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sqgrasp/robot/ur_kinematics.h"
+
+namespace sqgrasp {
+
+/// How a reachability map is sampled (thesis ch. 4.3, Algorithm 1;
+/// Reuleaux): the cube of half-side radius_m around the base origin is cut
+/// into voxels of resolution_m; around each voxel centre c, poses on a sphere
+/// of radius resolution_m / 2 point at c (their z axis towards c), at
+/// azimuth_samples × elevation_samples directions (Reuleaux: 10 × 5 = 50),
+/// each with roll_samples rolls about z.
+struct ReachMapOptions {
+  double resolution_m = 0.08;
+  double radius_m = 1.0;
+  int azimuth_samples = 10;
+  int elevation_samples = 5;
+  int roll_samples = 1;
+  /// Threads for the build (0: all cores).
+  int num_threads = 0;
+
+  /// @throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+  int poses_per_sphere() const { return azimuth_samples * elevation_samples * roll_samples; }
+};
+
+/// The pose set of a map's sphere: unit directions u (from the centre to the
+/// pose; the pose's z axis is −u) and rolls, in the order the map stores them.
+/// Elevations are at the centres of equal bands of (−π/2, π/2), azimuths at
+/// k·2π/azimuth_samples, rolls at k·2π/roll_samples.
+struct SpherePose {
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+  double roll_rad = 0.0;
+};
+std::vector<SpherePose> SpherePoses(const ReachMapOptions& options);
+
+/// The tip pose X_B6 of pose `k` on the sphere around `center_B`.
+Eigen::Isometry3d SpherePoseTransform(const ReachMapOptions& options, const SpherePose& pose,
+                                      const Eigen::Vector3d& center_B);
+
+/// A reachability map: per voxel the reachability index RI = 100·R/N (R of
+/// the N poses on its sphere have an IK solution within the joint limits)
+/// and, for each reachable pose, one joint solution. Immutable; queries are
+/// O(1) and thread-safe.
+class ReachabilityMap {
+ public:
+  ReachabilityMap() = default;
+
+  const std::string& robot() const { return robot_; }
+  const ReachMapOptions& options() const { return options_; }
+  /// Voxels per axis, and their count.
+  int cells_per_axis() const { return n_; }
+  std::size_t num_voxels() const { return ri_.size(); }
+  std::size_t num_reachable_poses() const { return pose_index_.size(); }
+  /// Whether the map's build checked self-collision.
+  bool self_collision_checked() const { return self_collision_checked_; }
+
+  /// Centre of voxel (i, j, k), base frame, metres.
+  Eigen::Vector3d VoxelCenter(int i, int j, int k) const;
+  /// RI (0–100) of the voxel that holds p_B; 0 outside the map.
+  double Reachability(const Eigen::Vector3d& p_B) const;
+
+  /// The stored pose nearest in orientation to X_B6 on the sphere X_B6
+  /// points at (its position plus resolution/2 along its z axis, as the map
+  /// files poses), and its joint solution (an IK seed); empty when that
+  /// voxel has none.
+  struct Seed {
+    int pose = -1;  ///< index in SpherePoses()
+    JointVector6 q = JointVector6::Zero();
+  };
+  std::optional<Seed> NearestSeed(const Eigen::Isometry3d& X_B6) const;
+
+  /// RI histogram: counts of voxels with RI in [0, 10), [10, 20), ...,
+  /// [90, 100]; voxels with RI = 0 in the first bin.
+  std::vector<std::size_t> Histogram() const;
+
+  /// The map in sqgrasp's own binary format: magic, format version,
+  /// header (robot, sampling, grid), the arrays, and an FNV-1a checksum.
+  /// Write it with an atomic writer (the CLI does).
+  std::string Serialize() const;
+  /// Reads bytes written by Serialize(); `source` names them in messages.
+  /// @throws std::invalid_argument naming the source for a foreign,
+  /// truncated, corrupt or newer-version map.
+  static ReachabilityMap Deserialize(const std::string& bytes, const std::string& source);
+  /// Deserialize() of a file.
+  /// @throws std::invalid_argument also for a missing or unreadable file.
+  static ReachabilityMap Load(const std::string& path);
+
+  /// Progress of a build: voxels done, voxels in all.
+  using Progress = std::function<void(std::size_t done, std::size_t total)>;
+  /// Builds the map of a UR arm (closed-form IK, joint limits). Deterministic
+  /// for given options, whatever the thread count. Self-collision is not
+  /// checked yet (issue 5); the map says so.
+  /// @throws std::invalid_argument for bad options or parameters.
+  static ReachabilityMap BuildUr(const UrParameters& ur, const ReachMapOptions& options,
+                                 const Progress& progress = {});
+
+ private:
+  int VoxelIndex(const Eigen::Vector3d& p_B) const;  // −1 outside
+
+  std::string robot_;
+  ReachMapOptions options_;
+  int n_ = 0;
+  double min_ = 0.0;  // lower corner on every axis, metres
+  bool self_collision_checked_ = false;
+  std::vector<float> ri_;                  // per voxel
+  std::vector<std::uint32_t> first_pose_;  // per voxel + 1: [first, next) in pose_index_
+  std::vector<std::uint16_t> pose_index_;  // per reachable pose: index in SpherePoses()
+  std::vector<float> joints_;              // 6 per reachable pose
+  std::vector<SpherePose> sphere_poses_;
+  std::vector<Eigen::Matrix3d> sphere_rotations_;  // per sphere pose: independent of the centre
+};
+
+}  // namespace sqgrasp

@@ -1,0 +1,218 @@
+#include "sqgrasp/robot/reach_map.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace sqgrasp {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A coarse UR5 map (0.2 m voxels): 1,000 spheres, quick to build.
+ReachMapOptions CoarseOptions() {
+  ReachMapOptions options;
+  options.resolution_m = 0.2;
+  options.radius_m = 1.0;
+  return options;
+}
+
+const ReachabilityMap& CoarseUr5Map() {
+  static const ReachabilityMap map = ReachabilityMap::BuildUr(Ur5Parameters(), CoarseOptions());
+  return map;
+}
+
+std::string ErrorOf(const std::string& bytes) {
+  try {
+    ReachabilityMap::Deserialize(bytes, "map.sqrm");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SpherePoses, FiftyPosesPointingAtTheCentre) {
+  const ReachMapOptions options;
+  const std::vector<SpherePose> poses = SpherePoses(options);
+  ASSERT_EQ(poses.size(), 50u);
+  const Eigen::Vector3d c(0.3, -0.2, 0.4);
+  for (const SpherePose& pose : poses) {
+    EXPECT_NEAR(pose.direction.norm(), 1.0, 1e-12);
+    const Eigen::Isometry3d X = SpherePoseTransform(options, pose, c);
+    EXPECT_NEAR((X.linear().transpose() * X.linear() - Eigen::Matrix3d::Identity()).norm(), 0.0,
+                1e-12);
+    EXPECT_NEAR(X.linear().determinant(), 1.0, 1e-12);
+    // On the sphere of radius resolution/2, its z axis at the centre.
+    EXPECT_NEAR((X.translation() - c).norm(), 0.5 * options.resolution_m, 1e-12);
+    EXPECT_LT((X.translation() + 0.5 * options.resolution_m * X.linear().col(2) - c).norm(), 1e-12);
+  }
+}
+
+TEST(ReachabilityMap, RiIsTheShareOfReachablePosesAndZeroOutside) {
+  const ReachabilityMap& map = CoarseUr5Map();
+  ASSERT_EQ(map.cells_per_axis(), 10);
+  ASSERT_EQ(map.num_voxels(), 1000u);
+  EXPECT_GT(map.num_reachable_poses(), 0u);
+  EXPECT_FALSE(map.self_collision_checked());
+  EXPECT_DOUBLE_EQ(map.Reachability(Eigen::Vector3d(5.0, 0.0, 0.0)), 0.0);
+  std::size_t voxels = 0;
+  for (const std::size_t count : map.Histogram()) voxels += count;
+  EXPECT_EQ(voxels, map.num_voxels());
+  // Recount one voxel by hand.
+  const Eigen::Vector3d c = map.VoxelCenter(6, 5, 5);
+  int reachable = 0;
+  for (const SpherePose& pose : SpherePoses(map.options())) {
+    reachable +=
+        !UrInverseKinematics(Ur5Parameters(), SpherePoseTransform(map.options(), pose, c)).empty();
+  }
+  EXPECT_NEAR(map.Reachability(c), 100.0 * reachable / 50, 1e-4);
+  EXPECT_GT(reachable, 0);
+}
+
+TEST(ReachabilityMap, NothingIsReachableBeyondTheArmsReach) {
+  const UrParameters ur = Ur5Parameters();
+  const ReachabilityMap& map = CoarseUr5Map();
+  // The flange's largest distance from the shoulder over random configurations.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> angle(-kPi, kPi);
+  const Eigen::Vector3d shoulder(0.0, 0.0, ur.d1);
+  double reach = 0.0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    JointVector6 q;
+    for (int j = 0; j < 6; ++j) q[j] = angle(rng);
+    reach = std::max(reach, (UrForwardKinematics(ur, q).translation() - shoulder).norm());
+  }
+  const int n = map.cells_per_axis();
+  int beyond = 0;
+  for (int k = 0; k < n; ++k) {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d c = map.VoxelCenter(i, j, k);
+        // A pose on the sphere is at most resolution/2 from its centre; allow 1 cm
+        // for the sampled maximum's shortfall.
+        if ((c - shoulder).norm() > reach + 0.5 * map.options().resolution_m + 0.01) {
+          ++beyond;
+          EXPECT_EQ(map.Reachability(c), 0.0) << c.transpose();
+        }
+      }
+    }
+  }
+  EXPECT_GT(beyond, 100);
+}
+
+// Soundness: the flange pose of a random configuration points at a centre
+// (resolution/2 ahead along its z axis); the voxel holding that point should
+// be reachable. It is for 99.5 % of them; the rest lie on the workspace's
+// boundary, where the configuration reaches its own pose but none of the
+// 50 sampled poses around the voxel's centre (a centre up to half a voxel
+// farther out): every such voxel borders a reachable one.
+TEST(ReachabilityMap, PosesOfRandomConfigurationsLandInReachableVoxels) {
+  const UrParameters ur = Ur5Parameters();
+  const ReachMapOptions options;  // the Reuleaux configuration: 0.08 m, 1 m, 50 poses
+  const ReachabilityMap map = ReachabilityMap::BuildUr(ur, options);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> angle(-2.0 * kPi, 2.0 * kPi);
+  int landed = 0, total = 0;
+  for (int trial = 0; trial < 5000; ++trial) {
+    JointVector6 q;
+    for (int j = 0; j < 6; ++j) q[j] = angle(rng);
+    const Eigen::Isometry3d X = UrForwardKinematics(ur, q);
+    const Eigen::Vector3d target = X.translation() + 0.5 * options.resolution_m * X.linear().col(2);
+    if (target.cwiseAbs().maxCoeff() >= options.radius_m) continue;  // outside the cube
+    ++total;
+    if (map.Reachability(target) > 0.0) {
+      ++landed;
+      continue;
+    }
+    double best_neighbour = 0.0;
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          best_neighbour = std::max(
+              best_neighbour,
+              map.Reachability(target + options.resolution_m * Eigen::Vector3d(dx, dy, dz)));
+        }
+      }
+    }
+    EXPECT_GT(best_neighbour, 0.0)
+        << "an unreachable voxel inside the workspace at " << target.transpose();
+  }
+  EXPECT_GT(total, 4000);
+  EXPECT_GE(landed, 0.995 * total) << landed << " of " << total;
+}
+
+TEST(ReachabilityMap, SameMapWhateverTheThreadCount) {
+  ReachMapOptions one = CoarseOptions(), two = CoarseOptions();
+  one.num_threads = 1;
+  two.num_threads = 2;
+  EXPECT_EQ(ReachabilityMap::BuildUr(Ur5eParameters(), one).Serialize(),
+            ReachabilityMap::BuildUr(Ur5eParameters(), two).Serialize());
+}
+
+TEST(ReachabilityMap, NearestSeedReproducesAStoredPose) {
+  const ReachabilityMap& map = CoarseUr5Map();
+  const Eigen::Vector3d c = map.VoxelCenter(6, 5, 5);
+  const std::vector<SpherePose> poses = SpherePoses(map.options());
+  int checked = 0;
+  for (const SpherePose& pose : poses) {
+    const Eigen::Isometry3d X = SpherePoseTransform(map.options(), pose, c);
+    if (UrInverseKinematics(Ur5Parameters(), X).empty()) continue;
+    const std::optional<ReachabilityMap::Seed> seed = map.NearestSeed(X);
+    ASSERT_TRUE(seed.has_value());
+    const Eigen::Isometry3d X_seed = UrForwardKinematics(Ur5Parameters(), seed->q);
+    EXPECT_LT((X_seed.matrix() - X.matrix()).cwiseAbs().maxCoeff(), 1e-5);  // float joints
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+  EXPECT_FALSE(map.NearestSeed(Eigen::Isometry3d(Eigen::Translation3d(5, 5, 5))).has_value());
+}
+
+TEST(ReachabilityMap, SerializationRoundTripsAndRejectsDamage) {
+  const ReachabilityMap& map = CoarseUr5Map();
+  const std::string bytes = map.Serialize();
+  const ReachabilityMap back = ReachabilityMap::Deserialize(bytes, "map.sqrm");
+  EXPECT_EQ(back.Serialize(), bytes);
+  EXPECT_EQ(back.robot(), "ur5");
+  EXPECT_EQ(back.num_reachable_poses(), map.num_reachable_poses());
+
+  EXPECT_THAT(ErrorOf("hello, this is not a map at all"),
+              HasSubstr("not an sqgrasp reachability map"));
+  EXPECT_THAT(ErrorOf(""), HasSubstr("not an sqgrasp reachability map"));
+  // Every truncation is refused (a sample of lengths, including inside the header).
+  for (std::size_t length : {std::size_t{12}, std::size_t{40}, std::size_t{80}, bytes.size() / 2,
+                             bytes.size() - 9, bytes.size() - 1}) {
+    EXPECT_FALSE(ErrorOf(bytes.substr(0, length)).empty()) << length;
+  }
+  // A flipped byte anywhere is caught.
+  for (std::size_t at : {std::size_t{20}, bytes.size() / 3, bytes.size() - 20}) {
+    std::string damaged = bytes;
+    damaged[at] ^= 0x5a;
+    EXPECT_FALSE(ErrorOf(damaged).empty()) << at;
+  }
+  // A newer format version names both versions.
+  std::string newer = bytes;
+  newer[8] = 2;
+  EXPECT_THAT(ErrorOf(newer), HasSubstr("format version 2"));
+  EXPECT_THAT(ErrorOf(newer), HasSubstr("build the map again"));
+}
+
+TEST(ReachMapOptions, ValidateNamesTheField) {
+  ReachMapOptions options;
+  options.resolution_m = 0.0;
+  EXPECT_THROW(options.Validate(), std::invalid_argument);
+  options = ReachMapOptions();
+  options.azimuth_samples = 0;
+  try {
+    options.Validate();
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("azimuth_samples is 0"));
+  }
+}
+
+}  // namespace
+}  // namespace sqgrasp
