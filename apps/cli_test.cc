@@ -588,14 +588,14 @@ TEST_F(CliTest, ReachBuildInfoAndQuery) {
                             "2", "-o", "ur5e.sqrm"});
   ASSERT_EQ(build.exit_code, 0) << build.err;
   EXPECT_EQ(build.out, "");
-  EXPECT_THAT(build.err, HasSubstr("self-collision not yet"));
+  EXPECT_THAT(build.err, HasSubstr("self-collision checked"));
   const CliRun info = Run({"reach", "info", "ur5e.sqrm"});
   ASSERT_EQ(info.exit_code, 0) << info.err;
   const Json i = Json::parse(info.out);
   EXPECT_EQ(i.at("robot"), "ur5e");
   EXPECT_EQ(i.at("spheres"), 1000);
   EXPECT_EQ(i.at("poses_per_sphere"), 50);
-  EXPECT_FALSE(i.at("self_collision_checked").get<bool>());
+  EXPECT_TRUE(i.at("self_collision_checked").get<bool>());
   std::size_t spheres = 0;
   for (const Json& bin : i.at("ri_histogram")) spheres += bin.at("spheres").get<std::size_t>();
   EXPECT_EQ(spheres, 1000u);

@@ -108,6 +108,7 @@ struct ReachArgs {
   double radius = 1.0;
   int poses_per_sphere = 50;
   int threads = 0;
+  bool no_self_collision = false;
   std::string map;
   std::vector<double> pose;
   std::string output;
@@ -626,6 +627,12 @@ void AddSegmentCommand(CLI::App& app, SegmentArgs* args) {
       "1 internal error.");
 }
 
+UrCollisionModel ReachCollisionModel(const UrParameters& ur) {
+  UrCollisionModel model = ur.name == "ur5" ? Ur5CollisionModel() : Ur5eCollisionModel();
+  ComputeAllowedCollisions(ur, &model);
+  return model;
+}
+
 UrParameters ReachRobot(const std::string& name) {
   if (name == "ur5") return Ur5Parameters();
   if (name == "ur5e") return Ur5eParameters();
@@ -654,22 +661,27 @@ int RunReachBuild(const ReachArgs& args) {
   CheckOutputPath(args.output);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const Clock::time_point start = Clock::now();
-  const ReachabilityMap map =
-      ReachabilityMap::BuildUr(ur, options, [&](std::size_t done, std::size_t total) {
+  const UrCollisionModel collision = ReachCollisionModel(ur);
+  const ReachabilityMap map = ReachabilityMap::BuildUr(
+      ur, options,
+      [&](std::size_t done, std::size_t total) {
         if (!terminal) return;
         const double seconds = MillisecondsSince(start) / 1000.0;
         const double eta = done > 0 ? seconds * (total - done) / done : 0.0;
         std::fprintf(stderr, "\rsqgrasp reach build: %5.1f %% of %zu spheres, ETA %.0f s   ",
                      100.0 * done / total, total, eta);
-      });
+      },
+      args.no_self_collision ? nullptr : &collision);
   const double build_s = MillisecondsSince(start) / 1000.0;
   if (terminal) std::fprintf(stderr, "\n");
   WriteFileAtomically(args.output, map.Serialize());
   std::fprintf(stderr,
                "sqgrasp reach build: %s, %zu spheres x %d poses in %.2f s, %zu reachable poses; "
-               "wrote %s (joint limits checked, self-collision not yet)\n",
+               "wrote %s (joint limits%s)\n",
                map.robot().c_str(), map.num_voxels(), options.poses_per_sphere(), build_s,
-               map.num_reachable_poses(), args.output.c_str());
+               map.num_reachable_poses(), args.output.c_str(),
+               map.self_collision_checked() ? " and self-collision checked"
+                                            : " checked, self-collision not");
   return kExitSuccess;
 }
 
@@ -746,6 +758,8 @@ void AddReachCommand(CLI::App& app, ReachArgs* args) {
                    "Poses per sphere: 5 elevations x N/5 azimuths.")
       ->capture_default_str();
   build->add_option("--threads", args->threads, "Threads (0: all cores).")->capture_default_str();
+  build->add_flag("--no-self-collision", args->no_self_collision,
+                  "Skip the self-collision check (capsules per link; on by default).");
   build->add_option("-o,--output", args->output, "Where to write the map (sqgrasp format).")
       ->required()
       ->type_name("MAP");

@@ -6,9 +6,10 @@
 //       UR5 (0) or UR5e (1), cycled through. Counters: solutions (mean per
 //       pose).
 //   BM_UrForwardKinematics  UrForwardKinematics() of the UR5.
-//   BM_BuildUr5Map/<threads>  ReachabilityMap::BuildUr() of the UR5 in the
-//       Reuleaux configuration (0.08 m voxels, 1 m half-side, 50 poses per
-//       sphere; joint limits, no self-collision yet); threads 0 = all cores.
+//   BM_BuildUr5Map/<threads>/<self_collision>  ReachabilityMap::BuildUr() of
+//       the UR5 in the Reuleaux configuration (0.08 m voxels, 1 m half-side,
+//       50 poses per sphere; joint limits, and self-collision with the
+//       pruned capsule model when self_collision is 1); threads 0 = all cores.
 //       Counters: spheres, reachable_poses, bytes (the serialised map).
 //   BM_Reachability  ReachabilityMap::Reachability() at 1,024 random points
 //       of that map (the O(1) query).
@@ -82,9 +83,12 @@ BENCHMARK(BM_UrForwardKinematics)
 void BM_BuildUr5Map(benchmark::State& state) {
   ReachMapOptions options;
   options.num_threads = static_cast<int>(state.range(0));
+  UrCollisionModel collision = Ur5CollisionModel();
+  ComputeAllowedCollisions(Ur5Parameters(), &collision);
   std::size_t poses = 0, spheres = 0, bytes = 0;
   for (auto _ : state) {
-    const ReachabilityMap map = ReachabilityMap::BuildUr(Ur5Parameters(), options);
+    const ReachabilityMap map = ReachabilityMap::BuildUr(
+        Ur5Parameters(), options, {}, state.range(1) != 0 ? &collision : nullptr);
     poses = map.num_reachable_poses();
     spheres = map.num_voxels();
     state.PauseTiming();
@@ -96,9 +100,8 @@ void BM_BuildUr5Map(benchmark::State& state) {
   state.counters["bytes"] = static_cast<double>(bytes);
 }
 BENCHMARK(BM_BuildUr5Map)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("threads")
+    ->ArgsProduct({{0, 1}, {1, 0}})
+    ->ArgNames({"threads", "self_collision"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1)

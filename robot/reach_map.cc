@@ -200,12 +200,14 @@ std::vector<std::size_t> ReachabilityMap::Histogram() const {
 }
 
 ReachabilityMap ReachabilityMap::BuildUr(const UrParameters& ur, const ReachMapOptions& options,
-                                         const Progress& progress) {
+                                         const Progress& progress,
+                                         const UrCollisionModel* collision) {
   options.Validate();
   ur.Validate();
   ReachabilityMap map;
   map.robot_ = ur.name;
   map.options_ = options;
+  map.self_collision_checked_ = collision != nullptr;
   map.n_ = static_cast<int>(std::ceil(2.0 * options.radius_m / options.resolution_m - 1e-9));
   map.min_ = -0.5 * map.n_ * options.resolution_m;
   map.sphere_poses_ = SpherePoses(options);
@@ -234,9 +236,16 @@ ReachabilityMap ReachabilityMap::BuildUr(const UrParameters& ur, const ReachMapO
       for (int p = 0; p < per_sphere; ++p) {
         const std::vector<JointVector6> solutions =
             UrInverseKinematics(ur, SpherePoseTransform(options, map.sphere_poses_[p], c));
-        if (solutions.empty()) continue;
+        const JointVector6* free = nullptr;
+        for (const JointVector6& q : solutions) {
+          if (collision == nullptr || !InSelfCollision(ur, *collision, q)) {
+            free = &q;
+            break;
+          }
+        }
+        if (free == nullptr) continue;
         reachable[v].push_back(static_cast<std::uint16_t>(p));
-        for (int q = 0; q < 6; ++q) joints[v].push_back(static_cast<float>(solutions.front()[q]));
+        for (int q = 0; q < 6; ++q) joints[v].push_back(static_cast<float>((*free)[q]));
       }
     }
     const std::size_t count = ++done;

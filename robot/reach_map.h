@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/robot/ur_collision.h"
 #include "sqgrasp/robot/ur_kinematics.h"
 
 namespace sqgrasp {
@@ -95,12 +96,14 @@ class ReachabilityMap {
 
   /// Progress of a build: voxels done, voxels in all.
   using Progress = std::function<void(std::size_t done, std::size_t total)>;
-  /// Builds the map of a UR arm (closed-form IK, joint limits). Deterministic
-  /// for given options, whatever the thread count. Self-collision is not
-  /// checked yet (issue 5); the map says so.
+  /// Builds the map of a UR arm (closed-form IK, joint limits and, with a
+  /// collision model, self-collision: a pose counts when one of its IK
+  /// solutions is collision-free, and that one is stored). Deterministic for
+  /// given options, whatever the thread count.
   /// @throws std::invalid_argument for bad options or parameters.
   static ReachabilityMap BuildUr(const UrParameters& ur, const ReachMapOptions& options,
-                                 const Progress& progress = {});
+                                 const Progress& progress = {},
+                                 const UrCollisionModel* collision = nullptr);
 
  private:
   int VoxelIndex(const Eigen::Vector3d& p_B) const;  // −1 outside
