@@ -617,6 +617,8 @@ TEST_F(CliTest, ReachRejectsBadInputWithoutWritingFiles) {
   ExpectUsageError({"reach", "build", "--poses-per-sphere", "7", "-o", "m.sqrm"},
                    "--poses-per-sphere is 7");
   ExpectUsageError({"reach", "build", "--resolution", "0", "-o", "m.sqrm"}, "resolution_m is 0");
+  ExpectUsageError({"reach", "build", "--resolution", "0.5", "-o", "m.sqrm", "--hdf5", "no/m.h5"},
+                   "no/m.h5");
   ExpectUsageError({"reach", "info", "missing.sqrm"}, "cannot be opened");
   std::ofstream(dir_ / "foreign.sqrm") << "# .PCD v0.7\n";
   ExpectUsageError({"reach", "info", "foreign.sqrm"}, "not an sqgrasp reachability map");

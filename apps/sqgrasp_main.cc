@@ -35,6 +35,7 @@
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
 #include "sqgrasp/pipeline/scene.h"
+#include "sqgrasp/robot/reach_hdf5.h"
 #include "sqgrasp/robot/reach_map.h"
 #include "sqgrasp/robot/ur_kinematics.h"
 #include "sqgrasp/synthetic/depth_camera.h"
@@ -109,6 +110,7 @@ struct ReachArgs {
   int poses_per_sphere = 50;
   int threads = 0;
   bool no_self_collision = false;
+  std::string hdf5;
   std::string map;
   std::vector<double> pose;
   std::string output;
@@ -659,6 +661,7 @@ int RunReachBuild(const ReachArgs& args) {
     throw UsageError(e.what());
   }
   CheckOutputPath(args.output);
+  if (!args.hdf5.empty()) CheckOutputPath(args.hdf5);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const Clock::time_point start = Clock::now();
   const UrCollisionModel collision = ReachCollisionModel(ur);
@@ -674,7 +677,14 @@ int RunReachBuild(const ReachArgs& args) {
       args.no_self_collision ? nullptr : &collision);
   const double build_s = MillisecondsSince(start) / 1000.0;
   if (terminal) std::fprintf(stderr, "\n");
-  WriteFileAtomically(args.output, map.Serialize());
+  // The HDF5 copy first; if the map then fails, the copy goes too.
+  if (!args.hdf5.empty()) WriteReuleauxHdf5(map, args.hdf5);
+  try {
+    WriteFileAtomically(args.output, map.Serialize());
+  } catch (...) {
+    if (!args.hdf5.empty()) std::remove(args.hdf5.c_str());
+    throw;
+  }
   std::fprintf(stderr,
                "sqgrasp reach build: %s, %zu spheres x %d poses in %.2f s, %zu reachable poses; "
                "wrote %s (joint limits%s)\n",
@@ -763,6 +773,11 @@ void AddReachCommand(CLI::App& app, ReachArgs* args) {
   build->add_option("-o,--output", args->output, "Where to write the map (sqgrasp format).")
       ->required()
       ->type_name("MAP");
+  build
+      ->add_option("--hdf5", args->hdf5,
+                   "Also write the map in Reuleaux's HDF5 layout (/Spheres/sphere_dataset, "
+                   "/Poses/poses_dataset).")
+      ->type_name("MAP.h5");
   CLI::App* query = reach->add_subcommand(
       "query",
       "RI of the voxel holding a position (whatever the orientation; 0 outside the map) "

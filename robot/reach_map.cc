@@ -193,6 +193,22 @@ std::optional<ReachabilityMap::Seed> ReachabilityMap::NearestSeed(
   return seed;
 }
 
+void ReachabilityMap::VisitReachablePoses(
+    const std::function<void(const Eigen::Vector3d&, const Eigen::Isometry3d&,
+                             const JointVector6&)>& visit) const {
+  for (std::size_t v = 0; v < ri_.size(); ++v) {
+    if (first_pose_[v] == first_pose_[v + 1]) continue;
+    const int i = static_cast<int>(v % n_), j = static_cast<int>((v / n_) % n_),
+              k = static_cast<int>(v / (static_cast<std::size_t>(n_) * n_));
+    const Eigen::Vector3d c = VoxelCenter(i, j, k);
+    for (std::uint32_t p = first_pose_[v]; p < first_pose_[v + 1]; ++p) {
+      JointVector6 q;
+      for (int a = 0; a < 6; ++a) q[a] = joints_[6 * p + a];
+      visit(c, SpherePoseTransform(options_, sphere_poses_[pose_index_[p]], c), q);
+    }
+  }
+}
+
 std::vector<std::size_t> ReachabilityMap::Histogram() const {
   std::vector<std::size_t> bins(10, 0);
   for (const float ri : ri_) bins[std::min(9, static_cast<int>(ri / 10.0f))]++;

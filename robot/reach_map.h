@@ -78,6 +78,12 @@ class ReachabilityMap {
   };
   std::optional<Seed> NearestSeed(const Eigen::Isometry3d& X_B6) const;
 
+  /// Calls visit(center_B, X_B6, q) for every reachable pose, in voxel order:
+  /// the sphere's centre, the stored pose and its joint solution.
+  void VisitReachablePoses(
+      const std::function<void(const Eigen::Vector3d& center_B, const Eigen::Isometry3d& X_B6,
+                               const JointVector6& q)>& visit) const;
+
   /// RI histogram: counts of voxels with RI in [0, 10), [10, 20), ...,
   /// [90, 100]; voxels with RI = 0 in the first bin.
   std::vector<std::size_t> Histogram() const;

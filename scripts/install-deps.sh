@@ -23,6 +23,7 @@ readonly PACKAGES=(
   libtbb-dev
   libpng-dev
   libyaml-cpp-dev
+  libhdf5-dev
   libjs-three
   chromium
   clang-format
