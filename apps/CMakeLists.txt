@@ -9,7 +9,7 @@ install(TARGETS sqgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Runs the built binary in a scratch directory, as a user would.
 sqgrasp_test(apps_test SOURCES cli_test.cc DEPS nlohmann_json::nlohmann_json Eigen3::Eigen PNG::PNG
-    sqgrasp::perception sqgrasp::synthetic)
+    sqgrasp::perception sqgrasp::synthetic sqgrasp::grasp sqgrasp::robot)
 if(BUILD_TESTING)
   target_compile_definitions(apps_test PRIVATE SQGRASP_CLI="$<TARGET_FILE:sqgrasp>")
   add_dependencies(apps_test sqgrasp)

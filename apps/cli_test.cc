@@ -23,8 +23,11 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/grasp/gripper.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/internal/png_test_writer.h"
+#include "sqgrasp/robot/ur_collision.h"
+#include "sqgrasp/robot/ur_kinematics.h"
 #include "sqgrasp/synthetic/depth_camera.h"
 #include "sqgrasp/synthetic/view.h"
 
@@ -665,6 +668,84 @@ std::vector<Eigen::Vector3d> WideBoxAndCan() {
       LookAtCamera(Eigen::Vector3d(-0.55, 0.0, 0.55), Eigen::Vector3d(0, 0, 0.04));
   std::mt19937_64 rng(4);
   return RenderDepthImage(objects, X_WC, {}, rng).points_C;
+}
+
+// The wide-box-and-can scene's camera pose in the table's world frame, as
+// --camera-pose words.
+std::vector<std::string> SceneCameraPose() {
+  const Eigen::Isometry3d X_WC =
+      LookAtCamera(Eigen::Vector3d(-0.55, 0.0, 0.55), Eigen::Vector3d(0, 0, 0.04));
+  const Eigen::Quaterniond q(X_WC.linear());
+  std::vector<std::string> words;
+  for (const double v : {X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(),
+                         q.w(), q.x(), q.y(), q.z()}) {
+    std::ostringstream word;
+    word << std::setprecision(17) << v;
+    words.push_back(word.str());
+  }
+  return words;
+}
+
+TEST_F(CliTest, PlanWithARobotKeepsOnlyExecutableGraspsAndScoresTheirReach) {
+  const std::string input = WritePcd("scene.pcd", WideBoxAndCan());
+  ASSERT_EQ(
+      Run({"reach", "build", "--robot", "ur5", "--resolution", "0.1", "-o", "ur5.sqrm"}).exit_code,
+      0);
+  std::vector<std::string> args = {"plan",    input,      "--top",        "3", "--robot", "ur5",
+                                   "--reach", "ur5.sqrm", "--camera-pose"};
+  for (const std::string& word : SceneCameraPose()) args.push_back(word);
+  // The base on the table 0.5 m behind the objects, turned by 90° about z.
+  std::vector<std::string> near = args;
+  near.insert(near.end(), {"--robot-base", "-0.5", "0", "0", "0.70710678118654757", "0", "0",
+                           "0.70710678118654757"});
+  const CliRun run = Run(near);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const Json doc = Json::parse(run.out);
+  ASSERT_FALSE(doc.at("grasps").empty());
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WB.translation() = Eigen::Vector3d(-0.5, 0, 0);
+  const Eigen::Isometry3d X_GF = GripperPreset("franka").X_FG.inverse();
+  UrCollisionModel collision = Ur5CollisionModel();
+  ComputeAllowedCollisions(Ur5Parameters(), &collision);
+  for (const Json& g : doc["grasps"]) {
+    const double ri = g.at("reachability").get<double>();
+    EXPECT_GE(ri, 0.0);
+    EXPECT_LE(ri, 100.0);
+    for (const char* key : {"position_m", "pregrasp_position_m"}) {
+      Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
+      const Json& q = g["orientation_wxyz"];
+      X_WG.linear() = Eigen::Quaterniond(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(),
+                                         q[3].get<double>())
+                          .toRotationMatrix();
+      for (int k = 0; k < 3; ++k) X_WG.translation()[k] = g[key][k].get<double>();
+      bool free = false;
+      for (const JointVector6& joints :
+           UrInverseKinematics(Ur5Parameters(), X_WB.inverse() * X_WG * X_GF)) {
+        free = free || !InSelfCollision(Ur5Parameters(), collision, joints);
+      }
+      EXPECT_TRUE(free) << key << " of grasp " << g["rank"];
+    }
+  }
+  // 5 m away nothing is reachable, and every object says so.
+  std::vector<std::string> far = args;
+  far.insert(far.end(), {"--robot-base", "-5", "0", "0", "1", "0", "0", "0"});
+  const CliRun none = Run(far);
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  const Json empty = Json::parse(none.out);
+  EXPECT_TRUE(empty.at("grasps").empty());
+  bool said = false;
+  for (const Json& object : empty["objects"]) {
+    said = said || object["no_grasp_reason"].get<std::string>().find("out of the arm's reach") !=
+                       std::string::npos;
+  }
+  EXPECT_TRUE(said);
+  // Usage: a base is needed, and the map must be the same arm's.
+  ExpectUsageError({"plan", input, "--robot", "ur5"}, "needs --robot-base");
+  ExpectUsageError({"plan", input, "--reach", "ur5.sqrm"}, "need --robot");
+  ExpectUsageError({"plan", input, "--robot", "ur5e", "--robot-base", "0", "0", "0", "1", "0", "0",
+                    "0", "--reach", "ur5.sqrm"},
+                   "is for ur5");
 }
 
 TEST_F(CliTest, PlanKeepsAnUngraspableObjectWithItsReason) {

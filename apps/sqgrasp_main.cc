@@ -126,6 +126,9 @@ struct PlanArgs {
   double friction = 0.5;
   std::string score = "normalized";
   int threads = 0;
+  std::string robot;
+  std::vector<double> robot_base;
+  std::string reach;
   std::string output;
   std::string html;
 };
@@ -433,10 +436,72 @@ PlannerOptions BuildPlannerOptions(const PlanArgs& args) {
   return options;
 }
 
+UrParameters ReachRobot(const std::string& name);
+UrCollisionModel ReachCollisionModel(const UrParameters& ur);
+
+// The arm of `plan --robot`: closed-form IK with limits and self-collision
+// for the grasp and pre-grasp flange poses, and the map's RI.
+struct PlanRobot {
+  UrParameters ur;
+  UrCollisionModel collision;
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  // camera (planner frame) in base
+  Eigen::Isometry3d X_GF = Eigen::Isometry3d::Identity();  // flange in the gripper's TCP frame
+  std::optional<ReachabilityMap> map;
+
+  Eigen::Isometry3d Flange(const Eigen::Isometry3d& X_CG) const { return X_BC * X_CG * X_GF; }
+  bool HasFreeIk(const Eigen::Isometry3d& X_CG) const {
+    for (const JointVector6& q : UrInverseKinematics(ur, Flange(X_CG))) {
+      if (!InSelfCollision(ur, collision, q)) return true;
+    }
+    return false;
+  }
+};
+
 int RunPlan(const PlanArgs& args) {
-  const PlannerOptions options = BuildPlannerOptions(args);
+  PlannerOptions options = BuildPlannerOptions(args);
   OutputFrame frame;
   if (!args.camera_pose.empty()) frame.X_WC = ParseCameraPose(args.camera_pose);
+  std::optional<PlanRobot> robot;
+  if (args.robot.empty() && (!args.robot_base.empty() || !args.reach.empty())) {
+    throw UsageError("--robot-base and --reach need --robot, pass --robot ur5 or ur5e");
+  }
+  if (!args.robot.empty()) {
+    if (args.robot_base.empty()) {
+      throw UsageError("--robot " + args.robot +
+                       " needs --robot-base X Y Z QW QX QY QZ, the base's pose in the world "
+                       "frame (the camera's without --camera-pose)");
+    }
+    robot.emplace();
+    robot->ur = ReachRobot(args.robot);
+    robot->collision = ReachCollisionModel(robot->ur);
+    Eigen::Isometry3d X_WB;
+    try {
+      X_WB = ParseCameraPose(args.robot_base);
+    } catch (const UsageError& e) {
+      std::string message = e.what();
+      message.replace(0, std::string("--camera-pose").size(), "--robot-base");
+      throw UsageError(message);
+    }
+    robot->X_BC = X_WB.inverse() * frame.transform();
+    robot->X_GF = options.gripper.X_FG.inverse();
+    if (!args.reach.empty()) {
+      robot->map = ReachabilityMap::Load(args.reach);
+      if (robot->map->robot() != robot->ur.name) {
+        throw UsageError("--reach map '" + args.reach + "' is for " + robot->map->robot() +
+                         ", not --robot " + robot->ur.name + ", build it for the same arm");
+      }
+    }
+    const PlanRobot* arm = &*robot;
+    options.grasp.kinematic_filter = [arm](const Eigen::Isometry3d& X_CG,
+                                           const Eigen::Isometry3d& X_CP) {
+      return arm->HasFreeIk(X_CG) && arm->HasFreeIk(X_CP);
+    };
+    if (robot->map) {
+      options.grasp.reachability = [arm](const Eigen::Isometry3d& X_CG) {
+        return std::optional<double>(arm->map->Reachability(arm->Flange(X_CG).translation()));
+      };
+    }
+  }
   if (!args.output.empty()) CheckOutputPath(args.output);
   if (!args.html.empty()) CheckOutputPath(args.html);
 
@@ -852,6 +917,22 @@ void AddPlanCommand(CLI::App& app, PlanArgs* args) {
       ->capture_default_str();
   plan->add_option("--threads", args->threads, "Threads for the objects (0: all cores).")
       ->capture_default_str();
+  plan->add_option("--robot", args->robot,
+                   "Keep only grasps a UR arm can execute: closed-form IK with joint limits and "
+                   "self-collision for the grasp and the pre-grasp flange poses (the gripper's "
+                   "TCP offset composed once).")
+      ->type_name("ur5|ur5e");
+  plan->add_option("--robot-base", args->robot_base,
+                   "With --robot: the base's pose in the world frame (the camera's frame "
+                   "without --camera-pose).")
+      ->expected(7)
+      ->allow_extra_args(false)
+      ->delimiter(',')
+      ->type_name("X Y Z QW QX QY QZ");
+  plan->add_option("--reach", args->reach,
+                   "With --robot: a map from `sqgrasp reach build` for the same arm; its RI "
+                   "enters the score and the output's `reachability`.")
+      ->type_name("MAP");
   plan->add_option("-o,--output", args->output,
                    "Write the JSON result to FILE (atomically) instead of stdout.")
       ->type_name("FILE");

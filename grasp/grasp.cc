@@ -446,6 +446,14 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
         continue;
       }
 
+      if (options.kinematic_filter) {
+        Eigen::Isometry3d X_WP = X_WG;
+        X_WP.translation() = tcp - options.pregrasp_distance_m * a;
+        if (!options.kinematic_filter(X_WG, X_WP)) {
+          ++result.rejected.unreachable;
+          continue;
+        }
+      }
       Grasp grasp;
       grasp.object_index = object_index;
       grasp.X_WG = X_WG;
@@ -508,7 +516,8 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
           {r.contacts, "closing line misses the model"},
           {r.friction, "contacts outside the friction cone"},
           {r.models, "gripper hits a superquadric or holds a neighbour"},
-          {r.points, "gripper hits observed points"}};
+          {r.points, "gripper hits observed points"},
+          {r.unreachable, "out of the arm's reach (no IK for the grasp or pre-grasp)"}};
       bool first = true;
       for (const auto& [count, what] : parts) {
         if (count == 0) continue;

@@ -45,6 +45,13 @@ struct GraspScoreWeights {
 /// and reported as null.
 using ReachabilityFunction = std::function<std::optional<double>(const Eigen::Isometry3d& X_WG)>;
 
+/// Whether the arm can execute a grasp: true when both the grasp pose X_WG
+/// and the pre-grasp pose X_WP (planner frame) have an IK solution (the robot
+/// module's closed-form IK with limits and self-collision). Must be
+/// thread-safe.
+using KinematicFilter =
+    std::function<bool(const Eigen::Isometry3d& X_WG, const Eigen::Isometry3d& X_WP)>;
+
 /// Options of grasp synthesis on one superquadric (thesis ch. 5.4–5.5). All
 /// vectors and poses are in the frame W of the scene (the input cloud's).
 struct GraspOptions {
@@ -104,6 +111,8 @@ struct GraspOptions {
   double thesis_c = 1.0;
   /// Optional reachability index of a grasp pose (see ReachabilityFunction).
   ReachabilityFunction reachability;
+  /// Optional: grasps it rejects are dropped (see KinematicFilter).
+  KinematicFilter kinematic_filter;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
@@ -155,17 +164,18 @@ struct Grasp {
 
 /// Why hypotheses were dropped, in the order the checks run.
 struct GraspRejections {
-  int too_wide = 0;    ///< extent across the line + margin above the opening
-  int too_narrow = 0;  ///< extent below the minimum opening
-  int from_below = 0;  ///< approach beyond max_approach_angle_rad, or from below
-  int table = 0;       ///< a body would come within table_clearance_m of the table
-  int shallow = 0;     ///< clear of the table, the fingers would not reach the object
-  int contacts = 0;    ///< after a shift, the closing line misses the model or the TCP
-                       ///< is not between the contacts
-  int friction = 0;    ///< a contact normal outside the friction cone
-  int models = 0;      ///< a body hits a superquadric (this object's or another's), or
-                       ///< another object's lies between the fingers
-  int points = 0;      ///< a body holds more than max_points_in_body observed points
+  int too_wide = 0;     ///< extent across the line + margin above the opening
+  int too_narrow = 0;   ///< extent below the minimum opening
+  int from_below = 0;   ///< approach beyond max_approach_angle_rad, or from below
+  int table = 0;        ///< a body would come within table_clearance_m of the table
+  int shallow = 0;      ///< clear of the table, the fingers would not reach the object
+  int contacts = 0;     ///< after a shift, the closing line misses the model or the TCP
+                        ///< is not between the contacts
+  int friction = 0;     ///< a contact normal outside the friction cone
+  int models = 0;       ///< a body hits a superquadric (this object's or another's), or
+                        ///< another object's lies between the fingers
+  int points = 0;       ///< a body holds more than max_points_in_body observed points
+  int unreachable = 0;  ///< the kinematic filter found no IK for the grasp or pre-grasp
 };
 
 /// The superquadrics, the table and the observed points of one scene, with a
