@@ -706,8 +706,7 @@ TEST_F(CliTest, PlanWithARobotKeepsOnlyExecutableGraspsAndScoresTheirReach) {
   X_WB.linear() = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   X_WB.translation() = Eigen::Vector3d(-0.5, 0, 0);
   const Eigen::Isometry3d X_GF = GripperPreset("franka").X_FG.inverse();
-  UrCollisionModel collision = Ur5CollisionModel();
-  ComputeAllowedCollisions(Ur5Parameters(), &collision);
+  const UrCollisionModel collision = PrunedUrCollisionModel(Ur5Parameters());
   for (const Json& g : doc["grasps"]) {
     const double ri = g.at("reachability").get<double>();
     EXPECT_GE(ri, 0.0);

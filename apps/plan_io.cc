@@ -40,21 +40,21 @@ Json GraspJson(const Grasp& grasp_C, const Eigen::Isometry3d& X_WC, int object_i
 
 }  // namespace
 
-Eigen::Isometry3d ParseCameraPose(const std::vector<double>& v) {
+Eigen::Isometry3d ParsePose(const std::vector<double>& v, const std::string& option) {
   if (v.size() != 7) {
-    throw UsageError("--camera-pose takes 7 numbers, got " + std::to_string(v.size()) +
+    throw UsageError(option + " takes 7 numbers, got " + std::to_string(v.size()) +
                      ", pass X Y Z QW QX QY QZ");
   }
   for (double x : v) {
     if (!std::isfinite(x)) {
-      throw UsageError("--camera-pose has a non-finite value, pass 7 finite numbers");
+      throw UsageError(option + " has a non-finite value, pass 7 finite numbers");
     }
   }
   Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
   if (std::abs(q.norm() - 1.0) > 1e-3) {
     std::ostringstream norm;
     norm << q.norm();
-    throw UsageError("--camera-pose quaternion QW QX QY QZ has norm " + norm.str() +
+    throw UsageError(option + " quaternion QW QX QY QZ has norm " + norm.str() +
                      ", pass a unit quaternion (w first)");
   }
   q.normalize();

@@ -22,11 +22,11 @@ struct OutputFrame {
   Eigen::Isometry3d transform() const { return X_WC.value_or(Eigen::Isometry3d::Identity()); }
 };
 
-/// X_WC from X Y Z QW QX QY QZ (metres; a unit quaternion, normalised when
-/// its norm is within 1e-3 of 1).
+/// A pose from X Y Z QW QX QY QZ (metres; a unit quaternion, normalised when
+/// its norm is within 1e-3 of 1), given as `option` (its name in messages).
 /// @throws UsageError for a wrong count, non-finite values or a quaternion
 /// that is not unit.
-Eigen::Isometry3d ParseCameraPose(const std::vector<double>& values);
+Eigen::Isometry3d ParsePose(const std::vector<double>& values, const std::string& option);
 
 /// The sqgrasp/1 document of a plan: table, every object (with num_grasps and
 /// no_grasp_reason), the ranked grasps (at most top_overall, 0: all), the

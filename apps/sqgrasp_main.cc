@@ -437,7 +437,6 @@ PlannerOptions BuildPlannerOptions(const PlanArgs& args) {
 }
 
 UrParameters ReachRobot(const std::string& name);
-UrCollisionModel ReachCollisionModel(const UrParameters& ur);
 
 // The arm of `plan --robot`: closed-form IK with limits and self-collision
 // for the grasp and pre-grasp flange poses, and the map's RI.
@@ -460,7 +459,7 @@ struct PlanRobot {
 int RunPlan(const PlanArgs& args) {
   PlannerOptions options = BuildPlannerOptions(args);
   OutputFrame frame;
-  if (!args.camera_pose.empty()) frame.X_WC = ParseCameraPose(args.camera_pose);
+  if (!args.camera_pose.empty()) frame.X_WC = ParsePose(args.camera_pose, "--camera-pose");
   std::optional<PlanRobot> robot;
   if (args.robot.empty() && (!args.robot_base.empty() || !args.reach.empty())) {
     throw UsageError("--robot-base and --reach need --robot, pass --robot ur5 or ur5e");
@@ -473,15 +472,8 @@ int RunPlan(const PlanArgs& args) {
     }
     robot.emplace();
     robot->ur = ReachRobot(args.robot);
-    robot->collision = ReachCollisionModel(robot->ur);
-    Eigen::Isometry3d X_WB;
-    try {
-      X_WB = ParseCameraPose(args.robot_base);
-    } catch (const UsageError& e) {
-      std::string message = e.what();
-      message.replace(0, std::string("--camera-pose").size(), "--robot-base");
-      throw UsageError(message);
-    }
+    robot->collision = PrunedUrCollisionModel(robot->ur);
+    const Eigen::Isometry3d X_WB = ParsePose(args.robot_base, "--robot-base");
     robot->X_BC = X_WB.inverse() * frame.transform();
     robot->X_GF = options.gripper.X_FG.inverse();
     if (!args.reach.empty()) {
@@ -694,12 +686,6 @@ void AddSegmentCommand(CLI::App& app, SegmentArgs* args) {
       "1 internal error.");
 }
 
-UrCollisionModel ReachCollisionModel(const UrParameters& ur) {
-  UrCollisionModel model = ur.name == "ur5" ? Ur5CollisionModel() : Ur5eCollisionModel();
-  ComputeAllowedCollisions(ur, &model);
-  return model;
-}
-
 UrParameters ReachRobot(const std::string& name) {
   if (name == "ur5") return Ur5Parameters();
   if (name == "ur5e") return Ur5eParameters();
@@ -729,7 +715,7 @@ int RunReachBuild(const ReachArgs& args) {
   if (!args.hdf5.empty()) CheckOutputPath(args.hdf5);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const Clock::time_point start = Clock::now();
-  const UrCollisionModel collision = ReachCollisionModel(ur);
+  const UrCollisionModel collision = PrunedUrCollisionModel(ur);
   const ReachabilityMap map = ReachabilityMap::BuildUr(
       ur, options,
       [&](std::size_t done, std::size_t total) {
@@ -788,16 +774,7 @@ int RunReachInfo(const ReachArgs& args) {
 
 int RunReachQuery(const ReachArgs& args) {
   if (!args.output.empty()) CheckOutputPath(args.output);
-  // The same 7 numbers as --camera-pose: X Y Z QW QX QY QZ.
-  Eigen::Isometry3d X_B6;
-  try {
-    X_B6 = ParseCameraPose(args.pose);
-  } catch (const UsageError& e) {
-    std::string message = e.what();
-    const std::string from = "--camera-pose";
-    if (message.compare(0, from.size(), from) == 0) message.replace(0, from.size(), "the pose");
-    throw UsageError(message);
-  }
+  const Eigen::Isometry3d X_B6 = ParsePose(args.pose, "the pose");
   const ReachabilityMap map = ReachabilityMap::Load(args.map);
   Json result;
   result["schema"] = "sqgrasp-reach-query/1";

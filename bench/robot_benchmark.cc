@@ -83,8 +83,7 @@ BENCHMARK(BM_UrForwardKinematics)
 void BM_BuildUr5Map(benchmark::State& state) {
   ReachMapOptions options;
   options.num_threads = static_cast<int>(state.range(0));
-  UrCollisionModel collision = Ur5CollisionModel();
-  ComputeAllowedCollisions(Ur5Parameters(), &collision);
+  const UrCollisionModel collision = PrunedUrCollisionModel(Ur5Parameters());
   std::size_t poses = 0, spheres = 0, bytes = 0;
   for (auto _ : state) {
     const ReachabilityMap map = ReachabilityMap::BuildUr(

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 
+#include "sqgrasp/robot/internal/reach_checks_test.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -128,17 +130,7 @@ TEST(ReachabilityMap, PosesOfRandomConfigurationsLandInReachableVoxels) {
       ++landed;
       continue;
     }
-    double best_neighbour = 0.0;
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          best_neighbour = std::max(
-              best_neighbour,
-              map.Reachability(target + options.resolution_m * Eigen::Vector3d(dx, dy, dz)));
-        }
-      }
-    }
-    EXPECT_GT(best_neighbour, 0.0)
+    EXPECT_GT(internal::MaxReachabilityAround(map, target), 0.0)
         << "an unreachable voxel inside the workspace at " << target.transpose();
   }
   EXPECT_GT(total, 4000);

@@ -5,17 +5,6 @@
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-Eigen::Isometry3d DhLink(double theta, double d, double a, double alpha) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = (Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  X.translation() = Eigen::Vector3d(a * std::cos(theta), a * std::sin(theta), d);
-  return X;
-}
-
 // Capsules from the arm's offsets along the joint axes (all on the +z side
 // of the DH frames 1-3): shoulder, elbow and wrist-1 offsets, and the
 // housing radii.
@@ -53,16 +42,10 @@ UrCollisionModel Ur5eCollisionModel() {
   return Model(Ur5eParameters(), 0.138, 0.131, 0.075, 0.065, 0.05, 0.045);
 }
 
-std::array<Eigen::Isometry3d, 7> UrFramePoses(const UrParameters& ur, const JointVector6& q) {
-  std::array<Eigen::Isometry3d, 7> X;
-  X[0] = Eigen::Isometry3d::Identity();
-  X[1] = X[0] * DhLink(q[0], ur.d1, 0.0, 0.5 * kPi);
-  X[2] = X[1] * DhLink(q[1], 0.0, ur.a2, 0.0);
-  X[3] = X[2] * DhLink(q[2], 0.0, ur.a3, 0.0);
-  X[4] = X[3] * DhLink(q[3], ur.d4, 0.0, 0.5 * kPi);
-  X[5] = X[4] * DhLink(q[4], ur.d5, 0.0, -0.5 * kPi);
-  X[6] = X[5] * DhLink(q[5], ur.d6, 0.0, 0.0);
-  return X;
+UrCollisionModel PrunedUrCollisionModel(const UrParameters& ur) {
+  UrCollisionModel model = ur.name == "ur5e" ? Ur5eCollisionModel() : Ur5CollisionModel();
+  ComputeAllowedCollisions(ur, &model);
+  return model;
 }
 
 namespace {

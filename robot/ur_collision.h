@@ -36,14 +36,16 @@ struct UrCollisionModel {
 UrCollisionModel Ur5CollisionModel();
 UrCollisionModel Ur5eCollisionModel();
 
-/// The poses X_Bi of DH frames 0–6 for joint angles q.
-std::array<Eigen::Isometry3d, 7> UrFramePoses(const UrParameters& ur, const JointVector6& q);
-
 /// Fills model.checked_pairs: every pair of capsules on frames more than one
 /// apart that is apart (by more than the margin) in at least one of
 /// `samples` seeded random in-limit configurations.
 void ComputeAllowedCollisions(const UrParameters& ur, UrCollisionModel* model, int samples = 2000,
                               unsigned seed = 1);
+
+/// The capsule model of `ur` (by name: "ur5e", else the UR5's) with its
+/// allowed collisions computed (2,000 samples, seed 1): the model the CLI's
+/// maps and `plan --robot` use.
+UrCollisionModel PrunedUrCollisionModel(const UrParameters& ur);
 
 /// True when a checked pair of capsules is closer than the margin.
 bool InSelfCollision(const UrParameters& ur, const UrCollisionModel& model, const JointVector6& q);

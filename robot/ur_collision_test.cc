@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "sqgrasp/robot/internal/reach_checks_test.h"
 #include "sqgrasp/robot/reach_map.h"
 
 namespace sqgrasp {
@@ -12,11 +13,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-UrCollisionModel PrunedUr5Model() {
-  UrCollisionModel model = Ur5CollisionModel();
-  ComputeAllowedCollisions(Ur5Parameters(), &model);
-  return model;
-}
+UrCollisionModel PrunedUr5Model() { return PrunedUrCollisionModel(Ur5Parameters()); }
 
 TEST(UrSelfCollision, StretchedAndUprightArmsAreFreeFoldedOnesCollide) {
   const UrParameters ur = Ur5Parameters();
@@ -102,17 +99,7 @@ TEST(UrSelfCollision, CollisionFreeConfigurationsLandInReachableVoxels) {
       ++landed;
       continue;
     }
-    double best_neighbour = 0.0;
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          best_neighbour = std::max(
-              best_neighbour,
-              map.Reachability(target + options.resolution_m * Eigen::Vector3d(dx, dy, dz)));
-        }
-      }
-    }
-    EXPECT_GT(best_neighbour, 0.0) << target.transpose();
+    EXPECT_GT(internal::MaxReachabilityAround(map, target), 0.0) << target.transpose();
   }
   // Measured: 98.3 % (2,950 of 3,000); the misses are on the boundary of the
   // collision-free workspace.

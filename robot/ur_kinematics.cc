@@ -74,10 +74,20 @@ UrParameters Ur5eParameters() {
   return ur;
 }
 
+std::array<Eigen::Isometry3d, 7> UrFramePoses(const UrParameters& ur, const JointVector6& q) {
+  std::array<Eigen::Isometry3d, 7> X;
+  X[0] = Eigen::Isometry3d::Identity();
+  X[1] = X[0] * DhLink(q[0], ur.d1, 0.0, 0.5 * kPi);
+  X[2] = X[1] * DhLink(q[1], 0.0, ur.a2, 0.0);
+  X[3] = X[2] * DhLink(q[2], 0.0, ur.a3, 0.0);
+  X[4] = X[3] * DhLink(q[3], ur.d4, 0.0, 0.5 * kPi);
+  X[5] = X[4] * DhLink(q[4], ur.d5, 0.0, -0.5 * kPi);
+  X[6] = X[5] * DhLink(q[5], ur.d6, 0.0, 0.0);
+  return X;
+}
+
 Eigen::Isometry3d UrForwardKinematics(const UrParameters& ur, const JointVector6& q) {
-  return DhLink(q[0], ur.d1, 0.0, 0.5 * kPi) * DhLink(q[1], 0.0, ur.a2, 0.0) *
-         DhLink(q[2], 0.0, ur.a3, 0.0) * DhLink(q[3], ur.d4, 0.0, 0.5 * kPi) *
-         DhLink(q[4], ur.d5, 0.0, -0.5 * kPi) * DhLink(q[5], ur.d6, 0.0, 0.0);
+  return UrFramePoses(ur, q)[6];
 }
 
 // Derivation (standard DH, links A_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(α_i)):

@@ -35,6 +35,9 @@ struct UrParameters {
 UrParameters Ur5Parameters();
 UrParameters Ur5eParameters();
 
+/// The poses X_Bi of DH frames 0–6 in the base frame for joint angles q.
+std::array<Eigen::Isometry3d, 7> UrFramePoses(const UrParameters& ur, const JointVector6& q);
+
 /// Pose X_B6 of the flange (DH frame 6) in the base frame for joint angles q.
 Eigen::Isometry3d UrForwardKinematics(const UrParameters& ur, const JointVector6& q);
 

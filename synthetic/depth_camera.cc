@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/geometry/raycast.h"
+#include "sqgrasp/synthetic/internal/camera_check.h"
 #include "sqgrasp/synthetic/view.h"
 
 namespace sqgrasp {
@@ -25,13 +26,8 @@ void CheckOptions(const DepthImageOptions& o, const Eigen::Isometry3d& X_WC) {
     msg << "table_half_size_m must be finite and positive.";
   } else if (!(o.depth_noise_at_1m_m >= 0.0) || !std::isfinite(o.depth_noise_at_1m_m)) {
     msg << "depth_noise_at_1m_m " << o.depth_noise_at_1m_m << " must be finite and >= 0.";
-  } else if (!X_WC.matrix().allFinite() ||
-             (X_WC.linear().transpose() * X_WC.linear() - Eigen::Matrix3d::Identity()).norm() >
-                 1e-6) {
-    msg << "X_WC is not a finite rigid transform.";
-  } else if (!(X_WC.translation().z() > 0.0)) {
-    msg << "the camera is at height " << X_WC.translation().z()
-        << " m; it must be above the table z = 0.";
+  } else if (const std::string problem = internal::CameraPoseProblem(X_WC); !problem.empty()) {
+    msg << problem;
   } else {
     return;
   }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/geometry/raycast.h"
+#include "sqgrasp/synthetic/internal/camera_check.h"
 
 namespace sqgrasp {
 namespace {
@@ -74,14 +75,8 @@ void CheckViewOptions(const ViewOptions& o, const Eigen::Isometry3d& X_WC,
     msg << "outlier_margin_m = " << o.outlier_margin_m << " must be finite and non-negative.";
   } else if (!(o.table_margin_m >= 0.0) || !std::isfinite(o.table_margin_m)) {
     msg << "table_margin_m = " << o.table_margin_m << " must be finite and non-negative.";
-  } else if (!X_WC.matrix().allFinite() ||
-             (X_WC.linear().transpose() * X_WC.linear() - Eigen::Matrix3d::Identity()).norm() >
-                 1e-6 ||
-             X_WC.linear().determinant() < 0.0) {
-    msg << "X_WC is not a finite rigid transform; pass a proper rotation.";
-  } else if (!(X_WC.translation().z() > 0.0)) {
-    msg << "the camera is at height " << X_WC.translation().z()
-        << " m; it must be above the table z = 0.";
+  } else if (const std::string problem = internal::CameraPoseProblem(X_WC); !problem.empty()) {
+    msg << problem;
   } else {
     return;
   }
