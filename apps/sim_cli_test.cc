@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -147,14 +148,40 @@ TEST_F(SimCliTest, PileAndBaselineAndAnExternalPlanner) {
   for (const Json& round : doc["rounds"]) EXPECT_EQ(round.at("end"), "no_grasp");
 }
 
+TEST_F(SimCliTest, MaxObjectWidthLeavesOutObjectsWiderThanTheHand) {
+  // Packed scales go up to 0.9: at 5 cm the 6 cm cylinder (5.4 cm) and the
+  // 7 cm sphere (6.3 cm) no longer fit; the 5 cm box (4.5 cm) does.
+  const SimRun run = Run("--rounds 2 --objects primitives --max-object-width 0.05 -o fit.json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("2 object types wider than 0.05 m"));
+  const Json doc = Json::parse(ReadFile(dir_ / "fit.json"));
+  CheckResults(doc, 2);
+  const Json& set = doc.at("object_set");
+  EXPECT_EQ(set.at("max_object_width_m"), 0.05);
+  ASSERT_EQ(set.at("excluded").size(), 2u);
+  EXPECT_EQ(set.at("types").size(), 3u);
+  for (const Json& name : set.at("excluded")) {
+    EXPECT_THAT(name.get<std::string>(),
+                testing::AnyOf(HasSubstr("sphere"), HasSubstr("cylinder")));
+  }
+  for (const Json& round : doc.at("rounds")) {
+    for (const Json& object : round.at("objects")) {
+      EXPECT_NE(std::find(set.at("types").begin(), set.at("types").end(), object),
+                set.at("types").end())
+          << object;
+    }
+  }
+}
+
 TEST_F(SimCliTest, BadInputIsAUsageError) {
   for (const auto& [args, problem] : std::vector<std::pair<std::string, std::string>>{
            {"--scenario heap --objects primitives", "--scenario 'heap'"},
            {"--rounds 0 --objects primitives", "rounds is 0"},
            {"--planner magic --objects primitives", "--planner 'magic'"},
            {"--objects no/such/dir", "no/such/dir"},
-           {"--rounds 1 --objects primitives --planner-cmd false",
-            "--planner-cmd 'false' failed"}}) {
+           {"--rounds 1 --objects primitives --planner-cmd false", "--planner-cmd 'false' failed"},
+           {"--rounds 1 --objects primitives --max-object-width -1", "--max-object-width"},
+           {"--rounds 1 --objects primitives --max-object-width 0.001", "leaves no object"}}) {
     const SimRun run = Run(args + " -o r.json");
     EXPECT_EQ(run.exit_code, 2) << args << ": " << run.err;
     EXPECT_THAT(run.err, HasSubstr(problem)) << args;

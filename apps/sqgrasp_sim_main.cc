@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -40,6 +41,8 @@ struct SimArgs {
   double finger_force = 70.0;
   double timestep = 0.002;
   int solver_iterations = 50;
+  bool push_through = false;
+  double max_object_width = 0.0;
 };
 
 std::string OneLine(std::string text) {
@@ -112,6 +115,7 @@ int Run(const SimArgs& args) {
   options.physics.finger_force_n = args.finger_force;
   options.physics.timestep_s = args.timestep;
   options.physics.solver_iterations = args.solver_iterations;
+  options.physics.stop_approach_at_contact = !args.push_through;
   options.views_dir = args.views_dir;
   options.Validate();
   if (!args.output.empty()) CheckOutputPath(args.output);
@@ -119,8 +123,27 @@ int Run(const SimArgs& args) {
   if (!args.views_dir.empty() && !std::filesystem::is_directory(args.views_dir)) {
     throw UsageError("--views-dir '" + args.views_dir + "' is not a directory, create it first");
   }
-  const std::vector<sim::ObjectType> set =
+  if (!(args.max_object_width >= 0.0) || !std::isfinite(args.max_object_width)) {
+    throw UsageError("--max-object-width " + std::to_string(args.max_object_width) +
+                     " is not a width; give metres > 0 (e.g. 0.08, the hand's opening) or 0 "
+                     "to keep every object");
+  }
+  std::vector<sim::ObjectType> set =
       args.objects == "primitives" ? sim::PrimitiveObjectSet() : sim::LoadObjectSet(args.objects);
+  std::vector<std::string> excluded;
+  if (args.max_object_width > 0.0) {
+    set = sim::ObjectsThatFit(set, options.scenario, args.max_object_width, &excluded);
+    if (set.empty()) {
+      throw UsageError("--max-object-width " + std::to_string(args.max_object_width) +
+                       " leaves no object of '" + args.objects + "'; raise it or pass 0");
+    }
+    std::cerr << "sqgrasp-sim: " << excluded.size() << " object types wider than "
+              << args.max_object_width << " m at the largest scale left out";
+    for (std::size_t i = 0; i < excluded.size(); ++i) {
+      std::cerr << (i == 0 ? ": " : ", ") << excluded[i];
+    }
+    std::cerr << "\n";
+  }
 
   sim::SimPlanner planner;
   std::string planner_name = args.planner;
@@ -197,6 +220,7 @@ int Run(const SimArgs& args) {
                           {"grasp", grasp},
                           {"outcome", outcome},
                           {"opening_m", a.outcome.opening_m},
+                          {"approach_shortfall_m", a.outcome.approach_shortfall_m},
                           {"planning_ms", a.planning_ms}});
     }
     if (round.end_reason == "no_grasp") {
@@ -221,11 +245,19 @@ int Run(const SimArgs& args) {
                         {"max", planning_ms.empty() ? 0.0 : planning_ms.back()},
                         {"views", planning_ms.size()}};
   doc["wall_time_s"] = wall_s;
+  Json kept = Json::array();
+  for (const sim::ObjectType& type : set) kept.push_back(type.name);
+  doc["object_set"] = {{"dir", args.objects},
+                       {"max_object_width_m", args.max_object_width},
+                       {"types", kept},
+                       {"excluded", excluded}};
   doc["physics"] = {{"timestep_s", options.physics.timestep_s},
                     {"solver_iterations", options.physics.solver_iterations},
                     {"sliding_friction", options.physics.sliding_friction},
                     {"finger_force_n", options.physics.finger_force_n},
-                    {"max_opening_m", options.physics.max_opening_m}};
+                    {"max_opening_m", options.physics.max_opening_m},
+                    {"approach", options.physics.stop_approach_at_contact ? "stop_at_contact"
+                                                                          : "push_until_blocked"}};
   doc["rounds"] = round_list;
   if (!args.plot.empty()) {
     WritePlot(per_type,
@@ -275,6 +307,13 @@ int Main(int argc, char** argv) {
   app.add_option("--timestep", args.timestep, "Physics time step, s.")->capture_default_str();
   app.add_option("--solver-iterations", args.solver_iterations, "MuJoCo solver iterations.")
       ->capture_default_str();
+  app.add_option("--max-object-width", args.max_object_width,
+                 "Leave out object types wider than this (m) at the scenario's largest scale: "
+                 "upright footprint (packed), middle extent (pile); 0 keeps all.")
+      ->capture_default_str();
+  app.add_flag("--push-through", args.push_through,
+               "The approach pushes on until blocked instead of stopping at the first contact "
+               "(VGN's rule, the default).");
   app.footer("Exit codes: 0 success, 2 bad input or usage, 1 internal error.");
   try {
     app.parse(argc, argv);

@@ -82,6 +82,8 @@ void GraspOptions::Validate() const {
           "it must be in [0, 0.5] m");
   Require(finite_in(min_pad_overlap_m, 0.0, 0.5), "min_pad_overlap_m", min_pad_overlap_m,
           "it must be in [0, 0.5] m");
+  Require(finite_in(fingertip_contact_margin_m, 0.0, 0.5), "fingertip_contact_margin_m",
+          fingertip_contact_margin_m, "it must be in [0, 0.5] m");
   Require(finite_in(point_tolerance_m, 0.0, 0.05), "point_tolerance_m", point_tolerance_m,
           "it must be in [0, 0.05] m");
   Require(max_points_in_body >= 0, "max_points_in_body", max_points_in_body,
@@ -366,11 +368,11 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
           }
         }
       }
-      // The deepest the TCP may sit back: the closing line still meets the
-      // object, and the pads overlap it by min_pad_overlap_m.
-      const double s_max =
-          std::min(h_back - options.min_insertion_m,
-                   h_back + gripper.tcp_from_fingertip_m - options.min_pad_overlap_m);
+      // The deepest the TCP may sit back: the pads overlap the object by
+      // min_pad_overlap_m (half its extent along the approach if thinner).
+      const double extent_along = h_back + sq.Support(a) - a.dot(c);
+      const double pad_overlap = std::min(options.min_pad_overlap_m, 0.5 * extent_along);
+      const double s_max = h_back + gripper.tcp_from_fingertip_m - pad_overlap;
       if (!table_ok) {
         ++result.rejected.table;
         continue;
@@ -384,33 +386,61 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
       X_WG.translation() = c - s * a;
       const Eigen::Vector3d tcp = X_WG.translation();
 
-      // Contacts: where the closing line meets the model.
-      Eigen::Vector3d contact1 = contact_minus, contact2 = contact_plus;
-      if (s > 1e-9) {
-        const double far = extent + 1.0;
-        const std::optional<double> t1 = IntersectRay(sq, tcp - far * u, u);
-        const std::optional<double> t2 = IntersectRay(sq, tcp + far * u, -u);
-        if (!t1 || !t2) {
-          ++result.rejected.contacts;
-          continue;
+      // The closing line at c − line·a, at least min_insertion_m inside the
+      // object's extent: through the TCP (line = s) if it can, else ahead of
+      // it, as near the centre as the fingertips allow.
+      const double line_max = h_back - options.min_insertion_m;
+      const double line_ahead = std::max(
+          0.0,
+          s - std::max(0.0, gripper.tcp_from_fingertip_m - options.fingertip_contact_margin_m));
+      const double line_candidates[2] = {s, line_ahead};
+      Eigen::Vector3d contact1, contact2;
+      double worst = 0.0, line_depth = s;
+      enum class Fail { kShallow, kContacts, kFriction, kNone } fail = Fail::kShallow;
+      for (int k = 0; k < 2 && fail != Fail::kNone; ++k) {
+        if (k == 1 && line_ahead >= s - 1e-12) break;
+        line_depth = line_candidates[k];
+        if (line_depth > line_max + 1e-12) continue;
+        contact1 = contact_minus;
+        contact2 = contact_plus;
+        const Eigen::Vector3d p_line = c - line_depth * a;
+        if (line_depth > 1e-9) {
+          // Where the closing line meets the model.
+          const double far = extent + 1.0;
+          const std::optional<double> t1 = IntersectRay(sq, p_line - far * u, u);
+          const std::optional<double> t2 = IntersectRay(sq, p_line + far * u, -u);
+          // The fingers close symmetrically about the line's point: it must
+          // lie inside the chord, one contact on each side (off the solid,
+          // the chord is on one side of it).
+          if (!t1 || !t2) {
+            fail = Fail::kContacts;
+            continue;
+          }
+          contact1 = p_line - far * u + *t1 * u;
+          contact2 = p_line + far * u - *t2 * u;
+          if (!((contact1 - p_line).dot(u) < 0.0 && (contact2 - p_line).dot(u) > 0.0)) {
+            fail = Fail::kContacts;
+            continue;
+          }
         }
-        contact1 = tcp - far * u + *t1 * u;
-        contact2 = tcp + far * u - *t2 * u;
-        // The fingers close symmetrically about the TCP: it must lie inside
-        // the chord, one contact on each side (off the solid, the chord is
-        // on one side of it).
-        if (!((contact1 - tcp).dot(u) < 0.0 && (contact2 - tcp).dot(u) > 0.0)) {
-          ++result.rejected.contacts;
-          continue;
-        }
+        const double angle1 = std::acos(std::min(1.0, std::max(-1.0, -sq.Normal(contact1).dot(u))));
+        const double angle2 = std::acos(std::min(1.0, std::max(-1.0, sq.Normal(contact2).dot(u))));
+        worst = std::max(angle1, angle2);
+        fail = worst > cone ? Fail::kFriction : Fail::kNone;
       }
-      const double angle1 = std::acos(std::min(1.0, std::max(-1.0, -sq.Normal(contact1).dot(u))));
-      const double angle2 = std::acos(std::min(1.0, std::max(-1.0, sq.Normal(contact2).dot(u))));
-      const double worst = std::max(angle1, angle2);
-      if (worst > cone) {
+      if (fail == Fail::kShallow) {
+        ++result.rejected.shallow;
+        continue;
+      }
+      if (fail == Fail::kContacts) {
+        ++result.rejected.contacts;
+        continue;
+      }
+      if (fail == Fail::kFriction) {
         ++result.rejected.friction;
         continue;
       }
+      const Eigen::Vector3d closing_point = c - line_depth * a;
 
       bool hits_model = false, hits_points = false;
       for (const GripperBox& body : bodies) {
@@ -464,13 +494,14 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
       grasp.kind = line.kind;
       grasp.tilt_rad = tilt;
       grasp.shift_m = s;
+      grasp.closing_offset_m = s - line_depth;
       GraspQuality& q = grasp.quality;
       q.worst_contact_angle_rad = worst;
       q.antipodal = Clamp01(1.0 - worst / cone);
       q.approach = Clamp01(0.5 * (1.0 + a.dot(toward_object)));
       q.vertical = Clamp01(0.5 * (1.0 + cos_pref));
       q.angle_from_preferred_rad = std::acos(cos_pref);
-      q.distance_to_centre_m = (tcp - c).norm();
+      q.distance_to_centre_m = (closing_point - c).norm();
       q.centre = 1.0 - std::min(1.0, q.distance_to_centre_m / largest_axis);
       q.height_above_table_m = table.SignedDistance(tcp);
       q.clearance = Clamp01(q.height_above_table_m / options.clearance_cap_m);

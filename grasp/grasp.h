@@ -84,8 +84,16 @@ struct GraspOptions {
   /// extent along the approach, so that the line meets the object ...
   double min_insertion_m = 0.003;
   /// ... and the finger pads overlap the object by at least this much,
-  /// measured from the fingertips back.
+  /// measured from the fingertips back (or by half the object's extent along
+  /// the approach, for an object thinner than twice this).
   double min_pad_overlap_m = 0.01;
+  /// The closing line runs through the TCP where it can. For an object too
+  /// low for that (a marker or a die lying on the table, whose top the TCP
+  /// cannot reach while the fingertips clear the table), or whose contacts
+  /// on that line leave the friction cone, it may lie ahead of the TCP,
+  /// towards the fingertips, as near the object's centre as the pads allow
+  /// but at least this far behind the fingertips.
+  double fingertip_contact_margin_m = 0.002;
   /// Observed points: bodies are shrunk by this for the test (sensor noise);
   /// a body may hold up to max_points_in_body of them. Isolated noise is
   /// removed once, when the obstacle points are made (PlannerOptions), so
@@ -155,6 +163,10 @@ struct Grasp {
   /// How far the TCP was moved back from the centre along the approach so
   /// that the palm or the fingers clear the object or the table, metres.
   double shift_m = 0.0;
+  /// How far ahead of the TCP along the approach the closing line (and the
+  /// contacts) lie: 0 unless the object is too low (GraspOptions::
+  /// fingertip_contact_margin_m), metres.
+  double closing_offset_m = 0.0;
   double score = 0.0;
   GraspQuality quality;
 

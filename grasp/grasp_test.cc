@@ -249,12 +249,47 @@ TEST(PlanObjectGrasps, LowBoxIsGraspedFromAbove) {
     EXPECT_TRUE(
         internal::GraspMeetsInvariants(grasp, low, kTable, GripperPreset("franka"), options));
   }
-  // A 1 cm high chip is too flat for the Franka fingers: the reason says so.
-  const Superquadric chip = Standing(0.0, 0.0, {0.02, 0.03, 0.005}, 0.1, 0.1);
+  // A 6 mm high chip is too flat for the Franka fingers, whose tips stay
+  // 5 mm above the table: the reason says so.
+  const Superquadric chip = Standing(0.0, 0.0, {0.02, 0.03, 0.003}, 0.1, 0.1);
   const ObjectGrasps flat = PlanObjectGrasps(World({chip}), 0, GripperPreset("franka"), options);
   EXPECT_TRUE(flat.grasps.empty());
   EXPECT_GT(flat.rejected.shallow, 0);
   EXPECT_THAT(flat.no_grasp_reason, HasSubstr("cannot reach the object"));
+}
+
+TEST(PlanObjectGrasps, ObjectsLowerThanTheFingertipClearanceCloseAheadOfTheTcp) {
+  // A 12 mm die and a marker lying on the table (7 mm radius, 12 cm long):
+  // with the fingertips 5 mm above the table the TCP, 1 cm behind them, is
+  // above the die's top, so the line through it would miss. The closing
+  // line moves ahead of the TCP, towards the fingertips.
+  const GripperSpec gripper = GripperPreset("franka");
+  const GraspOptions options;
+  const Superquadric die = Standing(0.0, 0.0, {0.006, 0.006, 0.006}, 0.1, 0.1);
+  Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
+  X_WM.linear() = Eigen::AngleAxisd(kPi / 2, Vector3d::UnitY()).toRotationMatrix();
+  X_WM.translation() = Vector3d(0.0, 0.0, 0.007);
+  const Superquadric marker(Vector3d(0.007, 0.007, 0.06), 0.1, 1.0, X_WM);
+  for (const Superquadric& sq : {die, marker}) {
+    const ObjectGrasps result = PlanObjectGrasps(World({sq}), 0, gripper, options);
+    ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+    const Grasp& best = result.grasps.front();
+    EXPECT_GT(best.closing_offset_m, 0.003);
+    // The TCP stands above the object while the line runs through it.
+    EXPECT_GT(best.X_WG.translation().z(), 2.0 * sq.semi_axes().minCoeff());
+    for (const Grasp& grasp : result.grasps) {
+      EXPECT_TRUE(internal::GraspMeetsInvariants(grasp, sq, kTable, gripper, options));
+    }
+  }
+  // Without the offset (a line at most 1 cm − 1 cm = 0 ahead of the TCP)
+  // both are too low, for the reason the message names.
+  GraspOptions no_offset;
+  no_offset.fingertip_contact_margin_m = gripper.tcp_from_fingertip_m;
+  for (const Superquadric& sq : {die, marker}) {
+    const ObjectGrasps result = PlanObjectGrasps(World({sq}), 0, gripper, no_offset);
+    EXPECT_TRUE(result.grasps.empty());
+    EXPECT_GT(result.rejected.shallow + result.rejected.friction, 0);
+  }
 }
 
 TEST(PlanObjectGrasps, NeverHoldsANeighbourBetweenTheFingers) {

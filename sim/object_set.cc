@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -592,6 +593,49 @@ std::vector<ObjectType> LoadObjectSet(const std::string& dir) {
                                 kVisualFile + ", " + kCollisionFile + " and " + kUrdfFile + ").");
   }
   return set;
+}
+
+double NarrowestFootprintWidth(const ObjectType& object) {
+  std::vector<Eigen::Vector2d> points;
+  for (const TriangleMesh& part : object.collision_parts) {
+    for (const Eigen::Vector3d& v : part.vertices) points.emplace_back(v.x(), v.y());
+  }
+  if (points.empty()) {
+    for (const Eigen::Vector3d& v : object.visual.vertices) points.emplace_back(v.x(), v.y());
+  }
+  if (points.size() < 3) return 0.0;
+  // Convex hull (Andrew's monotone chain), counter-clockwise.
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& l, const Eigen::Vector2d& r) {
+    return l.x() < r.x() || (l.x() == r.x() && l.y() < r.y());
+  });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);
+  if (hull.size() < 3) return 0.0;
+  // The narrowest width is attained with one plane on a hull edge.
+  double narrowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d edge = hull[(i + 1) % hull.size()] - a;
+    const double length = edge.norm();
+    if (length <= 0.0) continue;
+    double widest = 0.0;
+    for (const Eigen::Vector2d& p : hull) widest = std::max(widest, cross(a, a + edge, p) / length);
+    narrowest = std::min(narrowest, widest);
+  }
+  return std::isfinite(narrowest) ? narrowest : 0.0;
 }
 
 ObjectType MakeBox(const Eigen::Vector3d& size_m, double mass_kg) {

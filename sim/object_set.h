@@ -27,6 +27,13 @@ struct ObjectType {
   ObjectType Scaled(double factor) const;
 };
 
+/// The narrowest width of the object's footprint when it stands upright: the
+/// smallest distance between two parallel vertical planes that enclose its
+/// collision parts (the visual mesh when it has none), metres; 0 for an
+/// empty object. A parallel-jaw hand can close across an upright object
+/// only if this fits its opening.
+double NarrowestFootprintWidth(const ObjectType& object);
+
 /// Every object folder under `dir` (sorted by name). A folder counts when it
 /// holds textured.obj (visual: `v` and `f` lines, faces in any of the forms
 /// a, a/b, a//c, a/b/c, polygons fanned into triangles), textured_vhacd.stl

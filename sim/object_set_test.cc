@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -365,6 +366,34 @@ TEST(Primitives, SetFitsTheGripperWithLightMasses) {
     EXPECT_GE(type.mass_kg, 0.1);
     EXPECT_LE(type.mass_kg, 0.3);
   }
+}
+
+TEST(NarrowestFootprintWidth, IsTheSmallestCaliperWidthOfTheUprightFootprint) {
+  // A 4 cm x 6 cm box turned by 30 degrees about z is still 4 cm across.
+  ObjectType box = MakeBox({0.04, 0.06, 0.10}, 0.2);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5236, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (TriangleMesh* mesh : {&box.visual, &box.collision_parts[0]}) {
+    for (Eigen::Vector3d& v : mesh->vertices) v = R * v;
+  }
+  EXPECT_NEAR(NarrowestFootprintWidth(box), 0.04, 1e-12);
+  // A 48-sided cylinder of radius 3 cm: 2r·cos(π/48) across its flats.
+  EXPECT_NEAR(NarrowestFootprintWidth(MakeCylinder(0.03, 0.1, 0.2)),
+              0.06 * std::cos(3.14159265358979323846 / 48), 1e-9);
+  EXPECT_NEAR(NarrowestFootprintWidth(box.Scaled(0.5)), 0.02, 1e-12);
+  EXPECT_EQ(NarrowestFootprintWidth(ObjectType{}), 0.0);
+}
+
+TEST(NarrowestFootprintWidth, SeparatesTheYcbObjectsWiderThanTheFrankaHand) {
+  if (!fs::is_directory(kYcbDir)) GTEST_SKIP() << "shared YCB data not found at " << kYcbDir;
+  // YCB's published sizes: the bowl is 159 mm across, the master chef can
+  // 102 mm, the softball 96 mm, the large marker 18 mm, the die 16 mm.
+  std::map<std::string, double> width;
+  for (const ObjectType& type : YcbSet()) width[type.name] = NarrowestFootprintWidth(type);
+  EXPECT_NEAR(width.at("024_bowl"), 0.159, 0.01);
+  EXPECT_NEAR(width.at("002_master_chef_can"), 0.102, 0.01);
+  EXPECT_NEAR(width.at("054_softball"), 0.096, 0.01);
+  EXPECT_NEAR(width.at("040_large_marker"), 0.018, 0.003);
+  EXPECT_NEAR(width.at("062_dice"), 0.016, 0.003);
 }
 
 TEST(ObjectType, ScaledScalesBoundsAndMassByTheCube) {

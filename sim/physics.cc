@@ -48,6 +48,12 @@ constexpr double kFallenHeight_m = -0.02;
 constexpr double kContactTimeConstTimesteps = 5.0;
 constexpr const char* kContactSolimp = "0.95 0.99 0.001";
 constexpr const char* kFingerSolimp = "0.99 0.999 0.001";
+constexpr int kFingerSegments = 5;
+// The pads' contacts are stiffer than the others (time constant 2 steps,
+// MuJoCo's stability limit, against 5): MuJoCo's contact stiffness scales
+// with the effective mass, so at 5 steps a 70 N squeeze sank the pads
+// 2–5 mm into a 2 g die and the opening fell below the "held" threshold.
+constexpr double kFingerTimeConstTimesteps = 2.0;
 constexpr double kImpRatio = 10.0;
 
 // Scenes (GIGA): packed objects upright without overlapping footprints,
@@ -364,13 +370,22 @@ std::string WorldMjcf(const std::vector<ObjectType>& objects,
       << "        <joint name=\"" << name << "\" type=\"slide\" axis=\"0 " << sign
       << " 0\" limited=\"true\" solreflimit=\"" << 2 * dt << " 1\" range=\"0 " << half_stroke
       << "\" damping=\"" << options.finger_force_n / kFingerClosingSpeed_m_s << "\" armature=\""
-      << kFingerArmature_kg << "\"/>\n"
-      << "        <geom name=\"" << name << "\" type=\"box\" size=\""
-      << 0.5 * options.finger_width_m << ' ' << 0.5 * options.finger_thickness_m << ' '
-      << 0.5 * depth << "\" pos=\"0 " << sign * 0.5 * options.finger_thickness_m << ' '
-      << tip - 0.5 * depth << "\" mass=\"" << kFingerMass_kg << "\" priority=\"1\" solimp=\""
-      << kFingerSolimp << "\"/>\n"
-      << "      </body>\n";
+      << kFingerArmature_kg << "\"/>\n";
+    // The finger as kFingerSegments boxes along its depth: MuJoCo's
+    // box–mesh collider (MPR) takes the contact normal roughly along the
+    // line between the two geoms' centres, so one 5 cm box closing on a
+    // small object near the fingertips pushed it down into the table
+    // instead of squeezing it (a die at scale 0.8 was never held).
+    const double segment = depth / kFingerSegments;
+    for (int k = 0; k < kFingerSegments; ++k) {
+      x << "        <geom name=\"" << name << '_' << k << "\" type=\"box\" size=\""
+        << 0.5 * options.finger_width_m << ' ' << 0.5 * options.finger_thickness_m << ' '
+        << 0.5 * segment << "\" pos=\"0 " << sign * 0.5 * options.finger_thickness_m << ' '
+        << tip - (k + 0.5) * segment << "\" mass=\"" << kFingerMass_kg / kFingerSegments
+        << "\" priority=\"1\" solimp=\"" << kFingerSolimp << "\" solref=\""
+        << kFingerTimeConstTimesteps * dt << " 1\"/>\n";
+    }
+    x << "      </body>\n";
   }
   x << "    </body>\n"
     << "  </worldbody>\n"
@@ -648,8 +663,9 @@ struct SimWorld::Impl {
   // The target waits while the hand trails it by kMaxHandLag_m (the weld's
   // pull is then about kMaxHandLag_m·k ≈ 100 N): a hand pressing an object
   // into the table stalls instead of crushing it. A move blocked for
-  // kBlockedMove_s ends where the hand is.
-  void MoveHand(const Eigen::Vector3d& p_W) {
+  // kBlockedMove_s ends where the hand is; so does, with stop_at_contact,
+  // a move once the hand touches anything.
+  void MoveHand(const Eigen::Vector3d& p_W, bool stop_at_contact = false) {
     Eigen::Vector3d target(data->mocap_pos + 3 * hand_mocap);
     const double step_length = options.hand_speed_m_s * dt();
     const int blocked_limit = Steps(kBlockedMove_s);
@@ -667,6 +683,10 @@ struct SimWorld::Impl {
       }
       for (int k = 0; k < 3; ++k) data->mocap_pos[3 * hand_mocap + k] = target[k];
       Step();
+      if (stop_at_contact && CurrentHandContacts().any) {
+        blocked = blocked_limit;
+        break;
+      }
     }
     if (blocked >= blocked_limit) {
       // Stop where the hand is, so that it does not keep pushing.
@@ -778,7 +798,8 @@ std::unique_ptr<SimWorld> SimWorld::GenerateOnce(Scenario scenario,
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::size_t> pick(0, set.size() - 1);
   const bool packed = scenario == Scenario::kPacked;
-  std::uniform_real_distribution<double> scale(packed ? 0.7 : 0.8, packed ? 0.9 : 1.0);
+  const ScaleRange scales = ScenarioScales(scenario);
+  std::uniform_real_distribution<double> scale(scales.min, scales.max);
   std::vector<ObjectType> drawn;
   for (int i = 0; i < count; ++i) {
     const std::size_t type = pick(rng);
@@ -925,6 +946,35 @@ void SimWorld::RemoveObject(int i) {
   mj_forward(impl_->model, impl_->data);
 }
 
+ScaleRange ScenarioScales(Scenario scenario) {
+  return scenario == Scenario::kPacked ? ScaleRange{0.7, 0.9} : ScaleRange{0.8, 1.0};
+}
+
+double GraspWidth(const ObjectType& object, Scenario scenario) {
+  if (scenario == Scenario::kPacked) return NarrowestFootprintWidth(object);
+  Eigen::Vector3d extent = object.max_corner() - object.min_corner();
+  std::sort(extent.data(), extent.data() + 3);
+  return extent[1];
+}
+
+std::vector<ObjectType> ObjectsThatFit(const std::vector<ObjectType>& set, Scenario scenario,
+                                       double max_width_m, std::vector<std::string>* excluded) {
+  if (!std::isfinite(max_width_m) || max_width_m <= 0.0) {
+    throw std::invalid_argument("ObjectsThatFit(): max_width_m is " + std::to_string(max_width_m) +
+                                "; it must be positive (the hand's maximum opening).");
+  }
+  const double largest = ScenarioScales(scenario).max;
+  std::vector<ObjectType> kept;
+  for (const ObjectType& type : set) {
+    if (largest * GraspWidth(type, scenario) <= max_width_m) {
+      kept.push_back(type);
+    } else if (excluded != nullptr) {
+      excluded->push_back(type.name);
+    }
+  }
+  return kept;
+}
+
 GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregrasp_m) {
   if (!IsRigid(X_WG)) {
     throw std::invalid_argument("SimWorld::ExecuteGrasp(): X_WG is not a finite rigid transform.");
@@ -961,8 +1011,10 @@ GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregra
   const Impl::HandContacts at_pregrasp = w.CurrentHandContacts();
   if (at_pregrasp.any) return finish(GraspResult::kCollisionAtPregrasp, at_pregrasp.object);
 
-  // Approach (objects may be pushed), close until the fingers stall.
-  w.MoveHand(X_WG.translation());
+  // Approach (to the first contact, or pushing), close until the fingers stall.
+  w.MoveHand(X_WG.translation(), w.options.stop_approach_at_contact);
+  outcome.approach_shortfall_m =
+      std::max(0.0, (X_WG.translation() - w.HandPosition()).dot(approach_W));
   for (int side = 0; side < 2; ++side) w.data->ctrl[w.finger_actuator[side]] = 0.0;
   const int window = w.Steps(kStallWindow_s);
   int stalled = 0;

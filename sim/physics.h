@@ -36,6 +36,11 @@ struct PhysicsOptions {
   Eigen::Vector3d palm_size_m{0.063, 0.204, 0.063};
   /// Hand moves: linear speed, m/s.
   double hand_speed_m_s = 0.1;
+  /// The approach from the pre-grasp stops at the hand's first contact with
+  /// anything, and the fingers close there (VGN's rule). False: the hand
+  /// pushes on until blocked (a stiffer protocol that favours grasps whose
+  /// fingers brush a neighbour).
+  bool stop_approach_at_contact = true;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
@@ -54,6 +59,30 @@ enum class Scenario {
   kPile,
 };
 
+/// The range of the scale factors drawn per object (GIGA): packed 0.7–0.9,
+/// pile 0.8–1.0.
+struct ScaleRange {
+  double min = 0.0;
+  double max = 0.0;
+};
+ScaleRange ScenarioScales(Scenario scenario);
+
+/// The width a parallel-jaw hand must close across to grasp the object as
+/// the scenario sets it down, at scale 1, metres: upright (packed), the
+/// narrowest width of the footprint (NarrowestFootprintWidth); in a pile,
+/// where it mostly lies on a large face, the middle of its three extents
+/// (the bounds of O; YCB meshes are aligned with their box).
+double GraspWidth(const ObjectType& object, Scenario scenario);
+
+/// The object types whose GraspWidth, at the scenario's largest scale, is at
+/// most `max_width_m` (a hand's maximum opening), so that every instance
+/// drawn fits the hand (GIGA's object sets are chosen so); the names of the
+/// others go to `excluded` if given.
+/// @throws std::invalid_argument unless max_width_m is finite and positive.
+std::vector<ObjectType> ObjectsThatFit(const std::vector<ObjectType>& set, Scenario scenario,
+                                       double max_width_m,
+                                       std::vector<std::string>* excluded = nullptr);
+
 /// Why a grasp attempt ended.
 enum class GraspResult {
   kSuccess,              ///< an object is held after the lift, opening > 10 % of the maximum
@@ -69,6 +98,10 @@ struct GraspOutcome {
   /// Pad distance at the end: after the lift (kSuccess, kSlipped), after
   /// closing (kMissed), fully open (kCollisionAtPregrasp). Metres.
   double opening_m = 0.0;
+  /// How far short of X_WG's position the approach ended (at the first
+  /// contact, or blocked), metres; 0 when it got there or was aborted at the
+  /// pre-grasp.
+  double approach_shortfall_m = 0.0;
 };
 
 /// A round's world: a table whose top is the plane z = 0 of the world frame
@@ -132,8 +165,9 @@ class SimWorld {
   /// Executes a grasp per VGN: the hand is placed, open to the maximum, at
   /// the pre-grasp (`pregrasp_m` back along the approach; abort when any
   /// hand geom touches anything there), moves in a straight line to X_WG at
-  /// hand_speed_m_s (pushing objects; a hand blocked by something it cannot
-  /// push, e.g. an object on the table, stops there), closes until the
+  /// hand_speed_m_s (stopping at the first contact with anything if
+  /// stop_approach_at_contact, else pushing objects until blocked by
+  /// something it cannot push, e.g. an object on the table), closes until the
   /// fingers stall (at most 1 s), and lifts 0.1 m (vertically when the
   /// approach is more than 60° from straight down, else back along the
   /// approach), then holds 0.1 s. Held: the hand touches an object (the one

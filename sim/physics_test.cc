@@ -115,6 +115,78 @@ TEST(SimWorld, SideGraspOfACylinderIsHeld) {
   EXPECT_NEAR(outcome.opening_m, 0.05, 0.003);
 }
 
+TEST(SimWorld, ApproachStopsAtTheFirstContactOrPushesUntilBlocked) {
+  // A side approach (+x) aimed 2 cm into a light box 10 cm wide, wider than
+  // the opening: the fingertips meet its face 3 cm before the target. VGN's
+  // rule stops the hand there, and the box stays put; pushing on, the hand
+  // slides the box about 3 cm and gets (almost) to its target.
+  const ObjectType box = MakeBox({0.1, 0.1, 0.06}, 0.1);
+  Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();
+  grasp.linear().col(2) = Eigen::Vector3d::UnitX();
+  grasp.linear().col(1) = Eigen::Vector3d::UnitY();
+  grasp.linear().col(0) = grasp.linear().col(1).cross(grasp.linear().col(2));
+  grasp.translation() = Eigen::Vector3d(-0.05 + 0.02, 0.0, 0.04);  // the palm clears the table
+  const Eigen::Vector3d start(0.0, 0.0, 0.03);
+  auto stopping = SimWorld::Create({box}, {Translation(0, 0, 0.03)}, PhysicsOptions{});
+  const GraspOutcome stopped = stopping->ExecuteGrasp(grasp);
+  ASSERT_NE(stopped.result, GraspResult::kCollisionAtPregrasp);
+  EXPECT_NEAR(stopped.approach_shortfall_m, 0.03, 0.003);
+  EXPECT_NE(stopped.result, GraspResult::kSuccess);
+  EXPECT_LT((stopping->ObjectPose(0).translation() - start).norm(), 0.003);
+  PhysicsOptions push;
+  push.stop_approach_at_contact = false;
+  auto pushing = SimWorld::Create({box}, {Translation(0, 0, 0.03)}, push);
+  const GraspOutcome pushed = pushing->ExecuteGrasp(grasp);
+  EXPECT_LT(pushed.approach_shortfall_m, 0.005);
+  EXPECT_GT(pushing->ObjectPose(0).translation().x() - start.x(), 0.02);
+}
+
+TEST(SimWorld, SmallLightDieIsHeldNearTheFingertips) {
+  // The YCB die at scale 0.7 (11 mm, 1.8 g), grasped from above with the
+  // fingertips 5 mm over the table, 1 cm ahead of the TCP. One 5 cm finger
+  // box pushed it into the table (MuJoCo's box-mesh normals), and soft pad
+  // contacts let the squeeze sink the opening below the "held" threshold.
+  if (!std::filesystem::is_directory(kYcbDir)) {
+    GTEST_SKIP() << "shared YCB data not found at " << kYcbDir;
+  }
+  const ObjectType* die = FindType(YcbSet(), "062_dice");
+  ASSERT_NE(die, nullptr);
+  const ObjectType small = die->Scaled(0.7);
+  const Eigen::Isometry3d X_WO = OnTable(small, 0.0, 0.0);
+  for (const double yaw : {0.0, 0.3}) {
+    SCOPED_TRACE(yaw);
+    auto world = SimWorld::Create({small}, {X_WO}, PhysicsOptions{});
+    world->Settle();
+    Eigen::Isometry3d grasp = TopDownGrasp(world->ObjectPose(0).translation());
+    grasp.translation().z() = 0.015;
+    grasp.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * grasp.linear();
+    const GraspOutcome outcome = world->ExecuteGrasp(grasp);
+    EXPECT_EQ(outcome.result, GraspResult::kSuccess) << GraspResultName(outcome.result);
+    // Its faces are 11 mm apart (0.7 × 16 mm); across the corners, more.
+    EXPECT_GT(outcome.opening_m, 0.0095);
+  }
+}
+
+TEST(ObjectsThatFit, KeepsTheTypesThatFitAtTheLargestScale) {
+  // Packed: the upright footprint at 0.9; pile: the middle extent at 1.0.
+  const std::vector<ObjectType> set = {
+      MakeBox({0.05, 0.2, 0.03}, 0.1),   // footprint 5 cm, middle 5 cm
+      MakeBox({0.095, 0.1, 0.03}, 0.1),  // 9.5 / 9.5 cm
+      MakeBox({0.02, 0.09, 0.2}, 0.1)};  // 2 cm upright, 9 cm lying
+  std::vector<std::string> excluded;
+  const std::vector<ObjectType> packed = ObjectsThatFit(set, Scenario::kPacked, 0.08, &excluded);
+  ASSERT_EQ(packed.size(), 2u);
+  EXPECT_EQ(packed[0].name, set[0].name);
+  EXPECT_EQ(packed[1].name, set[2].name);
+  EXPECT_EQ(excluded, std::vector<std::string>{set[1].name});
+  const std::vector<ObjectType> pile = ObjectsThatFit(set, Scenario::kPile, 0.08);
+  ASSERT_EQ(pile.size(), 1u);
+  EXPECT_EQ(pile[0].name, set[0].name);
+  EXPECT_NEAR(GraspWidth(set[2], Scenario::kPile), 0.09, 1e-12);
+  EXPECT_NEAR(GraspWidth(set[2], Scenario::kPacked), 0.02, 1e-12);
+  EXPECT_THROW(ObjectsThatFit(set, Scenario::kPacked, 0.0), std::invalid_argument);
+}
+
 TEST(SimWorld, ClosingOnAirIsMissed) {
   const ObjectType box = MakeBox({0.05, 0.05, 0.06}, 0.2);
   auto world = SimWorld::Create({box}, {Translation(0.1, 0.1, 0.03)}, PhysicsOptions{});

@@ -29,10 +29,12 @@ inline ::testing::AssertionResult GraspMeetsInvariants(const Grasp& grasp, const
     return ::testing::AssertionFailure()
            << "width " << grasp.width_m << " < extent across the closing line " << extent;
   }
-  // The TCP inside the object's extent along the approach (fingers reach it).
+  // The closing line inside the object's extent along the approach.
   const double along = a.dot(tcp);
-  if (along < -sq.Support(-a) - 1e-9 || along > sq.Support(a) + 1e-9) {
-    return ::testing::AssertionFailure() << "TCP outside the object's extent along the approach";
+  const double line_along = along + grasp.closing_offset_m;
+  if (line_along < -sq.Support(-a) - 1e-9 || line_along > sq.Support(a) + 1e-9) {
+    return ::testing::AssertionFailure()
+           << "closing line outside the object's extent along the approach";
   }
   if (a.dot(table.normal()) > 1e-9) {
     return ::testing::AssertionFailure() << "approach from below the table";
@@ -65,15 +67,24 @@ inline ::testing::AssertionResult GraspMeetsInvariants(const Grasp& grasp, const
                                            << " rad from the closing line, cone " << cone;
     }
   }
-  // Contacts on the closing line through the TCP, on either side of it.
+  // Contacts on the closing line (through the TCP, or ahead of it by the
+  // closing offset, short of the fingertips), on either side of it.
+  const double max_offset =
+      std::max(0.0, gripper.tcp_from_fingertip_m - options.fingertip_contact_margin_m);
+  if (grasp.closing_offset_m < 0.0 || grasp.closing_offset_m > max_offset + 1e-12) {
+    return ::testing::AssertionFailure()
+           << "closing offset " << grasp.closing_offset_m << " outside [0, " << max_offset << "]";
+  }
+  const Eigen::Vector3d closing_point = tcp + grasp.closing_offset_m * a;
   for (int k = 0; k < 2; ++k) {
-    const Eigen::Vector3d d = grasp.contact_W[k] - tcp;
+    const Eigen::Vector3d d = grasp.contact_W[k] - closing_point;
     if ((d - d.dot(y) * y).norm() > 1e-9) {
       return ::testing::AssertionFailure() << "contact " << k << " is off the closing line";
     }
   }
-  if (!((grasp.contact_W[0] - tcp).dot(y) < 0.0 && (grasp.contact_W[1] - tcp).dot(y) > 0.0)) {
-    return ::testing::AssertionFailure() << "contacts not on the -y and +y sides of the TCP";
+  if (!((grasp.contact_W[0] - closing_point).dot(y) < 0.0 &&
+        (grasp.contact_W[1] - closing_point).dot(y) > 0.0)) {
+    return ::testing::AssertionFailure() << "contacts not on the -y and +y sides of the line";
   }
   // A right-handed frame, x = y × z.
   const Eigen::Matrix3d R = grasp.X_WG.linear();
@@ -81,11 +92,15 @@ inline ::testing::AssertionResult GraspMeetsInvariants(const Grasp& grasp, const
       (R.col(0) - y.cross(a)).norm() > 1e-9) {
     return ::testing::AssertionFailure() << "the grasp frame is not right-handed with x = y × z";
   }
-  // Deep enough: the closing line and the pads meet the object.
+  // Deep enough: the closing line and the pads meet the object (a thin
+  // object: half its extent along the approach).
   const double depth = along + sq.Support(-a);  // TCP's depth past the object's near end
-  if (depth < options.min_insertion_m - 1e-9 ||
-      depth + gripper.tcp_from_fingertip_m < options.min_pad_overlap_m - 1e-9) {
-    return ::testing::AssertionFailure() << "the TCP is only " << depth << " m into the object";
+  const double pad_overlap =
+      std::min(options.min_pad_overlap_m, 0.5 * (sq.Support(a) + sq.Support(-a)));
+  if (depth + grasp.closing_offset_m < options.min_insertion_m - 1e-9 ||
+      depth + gripper.tcp_from_fingertip_m < pad_overlap - 1e-9) {
+    return ::testing::AssertionFailure()
+           << "the closing line is only " << depth + grasp.closing_offset_m << " m into the object";
   }
   if (!((grasp.pregrasp_W - (tcp - options.pregrasp_distance_m * a)).norm() < 1e-9)) {
     return ::testing::AssertionFailure() << "pre-grasp not back along the approach";
