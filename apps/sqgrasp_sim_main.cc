@@ -308,8 +308,8 @@ int Main(int argc, char** argv) {
   app.add_option("--solver-iterations", args.solver_iterations, "MuJoCo solver iterations.")
       ->capture_default_str();
   app.add_option("--max-object-width", args.max_object_width,
-                 "Leave out object types wider than this (m) at the scenario's largest scale: "
-                 "upright footprint (packed), middle extent (pile); 0 keeps all.")
+                 "Leave out object types whose upright footprint is wider than this (m) at the "
+                 "scenario's largest scale (0.08: those that always fit the hand); 0 keeps all.")
       ->capture_default_str();
   app.add_flag("--push-through", args.push_through,
                "The approach pushes on until blocked instead of stopping at the first contact "

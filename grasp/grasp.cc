@@ -82,6 +82,8 @@ void GraspOptions::Validate() const {
           "it must be in [0, 0.5] m");
   Require(finite_in(min_pad_overlap_m, 0.0, 0.5), "min_pad_overlap_m", min_pad_overlap_m,
           "it must be in [0, 0.5] m");
+  Require(finite_in(level_lines_within_rad, 0.0, 1.5707963267948966), "level_lines_within_rad",
+          level_lines_within_rad, "it must be in [0, pi/2] rad");
   Require(finite_in(fingertip_contact_margin_m, 0.0, 0.5), "fingertip_contact_margin_m",
           fingertip_contact_margin_m, "it must be in [0, 0.5] m");
   Require(finite_in(point_tolerance_m, 0.0, 0.05), "point_tolerance_m", point_tolerance_m,
@@ -304,7 +306,28 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
   ObjectGrasps result;
   double narrowest_extent = std::numeric_limits<double>::infinity();
 
-  for (const ClosingLine& line : ClosingLines(sq, options.contacts)) {
+  // The antipodal lines of thesis table 5.4.1, and a levelled copy of each
+  // line that runs within level_lines_within_rad of the table but not along
+  // it: a fitted model of an object lying on the table is often tilted a
+  // little, and its tilted lines would put the lower fingertip into the
+  // table. A levelled line is not exactly antipodal on the model; the
+  // friction test below decides.
+  std::vector<ClosingLine> lines = ClosingLines(sq, options.contacts);
+  const std::size_t num_exact_lines = lines.size();
+  for (std::size_t k = 0; k < num_exact_lines; ++k) {
+    const Eigen::Vector3d u_W = R_WO * lines[k].direction_O;
+    const double rise = std::abs(u_W.dot(up));
+    if (rise < 1e-6 || rise > std::sin(options.level_lines_within_rad)) continue;
+    const Eigen::Vector3d level_O = R_WO.transpose() * (u_W - u_W.dot(up) * up).normalized();
+    ClosingLine level = lines[k];
+    level.direction_O = level_O;
+    // Along a ray from the centre F scales as t^(2/e1): the surface is at
+    // t = F(u)^(−e1/2).
+    level.contact_O = std::pow(sq.InsideOutsideO(level_O), -0.5 * sq.e1()) * level_O;
+    lines.push_back(level);
+  }
+
+  for (const ClosingLine& line : lines) {
     result.num_hypotheses += num_tilts;
     const Eigen::Vector3d u = R_WO * line.direction_O;
     const double extent = sq.Support(u) + sq.Support(-u);

@@ -59,6 +59,10 @@ struct GraspOptions {
   /// Coulomb friction coefficient μ: a contact normal must lie within
   /// atan(μ) of the closing line.
   double friction_coefficient = 0.5;
+  /// Closing lines within this angle of the table plane (but not in it) are
+  /// also tried levelled (contacts where the level line meets the model,
+  /// subject to the friction test); 0 disables it. Radians.
+  double level_lines_within_rad = 0.4363323129985824;  // 25°
   /// Tilt samples ±λ about the closing line (thesis 5.4.2), from the base
   /// approach (the one closest to the preferred direction), radians.
   double tilt_range_rad = 1.5707963267948966;

@@ -292,6 +292,35 @@ TEST(PlanObjectGrasps, ObjectsLowerThanTheFingertipClearanceCloseAheadOfTheTcp) 
   }
 }
 
+TEST(PlanObjectGrasps, SlightlyTiltedLinesOfALyingObjectAreAlsoTriedLevel) {
+  // A marker-like model lying along x, its elliptic section (7 mm x 8 mm,
+  // unequal: only the two axis lines) rolled 20 degrees about its length,
+  // as fits of lying objects often are. On the axis line 20 degrees from
+  // the table the lower fingertip meets the table before the line meets the
+  // model; the levelled line, which the friction test accepts on this
+  // near-round section, grasps it from above.
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = (Eigen::AngleAxisd(20.0 * kPi / 180.0, Vector3d::UnitX()) *
+                   Eigen::AngleAxisd(kPi / 2, Vector3d::UnitY()))
+                      .toRotationMatrix();
+  X_WO.translation() = Vector3d(0.0, 0.0, 0.0075);
+  const Superquadric lying(Vector3d(0.007, 0.008, 0.05), 0.1, 0.9, X_WO);
+  const GripperSpec gripper = GripperPreset("franka");
+  GraspOptions levelled;
+  const ObjectGrasps with = PlanObjectGrasps(World({lying}), 0, gripper, levelled);
+  ASSERT_FALSE(with.grasps.empty()) << with.no_grasp_reason;
+  for (const Grasp& grasp : with.grasps) {
+    EXPECT_TRUE(internal::GraspMeetsInvariants(grasp, lying, kTable, gripper, levelled));
+  }
+  const Grasp& best = with.grasps.front();
+  EXPECT_LT(std::abs(best.closing_W().z()), 1e-9);  // a level closing line
+  GraspOptions exact_only;
+  exact_only.level_lines_within_rad = 0.0;
+  const ObjectGrasps without = PlanObjectGrasps(World({lying}), 0, gripper, exact_only);
+  EXPECT_TRUE(without.grasps.empty());
+  EXPECT_GT(without.rejected.shallow + without.rejected.table, 0);
+}
+
 TEST(PlanObjectGrasps, NeverHoldsANeighbourBetweenTheFingers) {
   // A small ball touching the can's side: closing across it would squeeze
   // the ball along with the can.

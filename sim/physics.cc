@@ -950,13 +950,6 @@ ScaleRange ScenarioScales(Scenario scenario) {
   return scenario == Scenario::kPacked ? ScaleRange{0.7, 0.9} : ScaleRange{0.8, 1.0};
 }
 
-double GraspWidth(const ObjectType& object, Scenario scenario) {
-  if (scenario == Scenario::kPacked) return NarrowestFootprintWidth(object);
-  Eigen::Vector3d extent = object.max_corner() - object.min_corner();
-  std::sort(extent.data(), extent.data() + 3);
-  return extent[1];
-}
-
 std::vector<ObjectType> ObjectsThatFit(const std::vector<ObjectType>& set, Scenario scenario,
                                        double max_width_m, std::vector<std::string>* excluded) {
   if (!std::isfinite(max_width_m) || max_width_m <= 0.0) {
@@ -966,7 +959,7 @@ std::vector<ObjectType> ObjectsThatFit(const std::vector<ObjectType>& set, Scena
   const double largest = ScenarioScales(scenario).max;
   std::vector<ObjectType> kept;
   for (const ObjectType& type : set) {
-    if (largest * GraspWidth(type, scenario) <= max_width_m) {
+    if (largest * NarrowestFootprintWidth(type) <= max_width_m) {
       kept.push_back(type);
     } else if (excluded != nullptr) {
       excluded->push_back(type.name);

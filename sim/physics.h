@@ -67,17 +67,13 @@ struct ScaleRange {
 };
 ScaleRange ScenarioScales(Scenario scenario);
 
-/// The width a parallel-jaw hand must close across to grasp the object as
-/// the scenario sets it down, at scale 1, metres: upright (packed), the
-/// narrowest width of the footprint (NarrowestFootprintWidth); in a pile,
-/// where it mostly lies on a large face, the middle of its three extents
-/// (the bounds of O; YCB meshes are aligned with their box).
-double GraspWidth(const ObjectType& object, Scenario scenario);
-
-/// The object types whose GraspWidth, at the scenario's largest scale, is at
-/// most `max_width_m` (a hand's maximum opening), so that every instance
-/// drawn fits the hand (GIGA's object sets are chosen so); the names of the
-/// others go to `excluded` if given.
+/// The object types whose NarrowestFootprintWidth (standing upright), at
+/// the scenario's largest scale, is at most `max_width_m` (a hand's maximum
+/// opening), so that every instance drawn fits the hand standing up (GIGA's
+/// object sets are chosen to fit the gripper). One criterion for both
+/// scenarios: an object lying flat in a pile may still be too wide (a sugar
+/// box on its face), which is the hand's limit, not the set's. The names of
+/// the others go to `excluded` if given.
 /// @throws std::invalid_argument unless max_width_m is finite and positive.
 std::vector<ObjectType> ObjectsThatFit(const std::vector<ObjectType>& set, Scenario scenario,
                                        double max_width_m,

@@ -167,23 +167,21 @@ TEST(SimWorld, SmallLightDieIsHeldNearTheFingertips) {
   }
 }
 
-TEST(ObjectsThatFit, KeepsTheTypesThatFitAtTheLargestScale) {
-  // Packed: the upright footprint at 0.9; pile: the middle extent at 1.0.
-  const std::vector<ObjectType> set = {
-      MakeBox({0.05, 0.2, 0.03}, 0.1),   // footprint 5 cm, middle 5 cm
-      MakeBox({0.095, 0.1, 0.03}, 0.1),  // 9.5 / 9.5 cm
-      MakeBox({0.02, 0.09, 0.2}, 0.1)};  // 2 cm upright, 9 cm lying
+TEST(ObjectsThatFit, KeepsTheTypesWhoseUprightFootprintFitsAtTheLargestScale) {
+  // Footprints 5 cm, 8.5 cm and 8.5 cm x 9.5 cm (upright; 3 cm lying).
+  const std::vector<ObjectType> set = {MakeBox({0.05, 0.2, 0.03}, 0.1),
+                                       MakeBox({0.085, 0.2, 0.03}, 0.1),
+                                       MakeBox({0.095, 0.085, 0.03}, 0.1)};
   std::vector<std::string> excluded;
+  // Packed scales reach 0.9: 8.5 cm becomes 7.65 cm and fits 8 cm.
   const std::vector<ObjectType> packed = ObjectsThatFit(set, Scenario::kPacked, 0.08, &excluded);
-  ASSERT_EQ(packed.size(), 2u);
-  EXPECT_EQ(packed[0].name, set[0].name);
-  EXPECT_EQ(packed[1].name, set[2].name);
-  EXPECT_EQ(excluded, std::vector<std::string>{set[1].name});
-  const std::vector<ObjectType> pile = ObjectsThatFit(set, Scenario::kPile, 0.08);
+  ASSERT_EQ(packed.size(), 3u);
+  EXPECT_TRUE(excluded.empty());
+  // Pile scales reach 1.0: only the 5 cm box fits.
+  const std::vector<ObjectType> pile = ObjectsThatFit(set, Scenario::kPile, 0.08, &excluded);
   ASSERT_EQ(pile.size(), 1u);
   EXPECT_EQ(pile[0].name, set[0].name);
-  EXPECT_NEAR(GraspWidth(set[2], Scenario::kPile), 0.09, 1e-12);
-  EXPECT_NEAR(GraspWidth(set[2], Scenario::kPacked), 0.02, 1e-12);
+  EXPECT_EQ(excluded, (std::vector<std::string>{set[1].name, set[2].name}));
   EXPECT_THROW(ObjectsThatFit(set, Scenario::kPacked, 0.0), std::invalid_argument);
 }
 
