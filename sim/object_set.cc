@@ -24,6 +24,8 @@
 #include <utility>
 #include <vector>
 
+#include "sqgrasp/geometry/polygon.h"
+
 namespace sqgrasp::sim {
 namespace {
 
@@ -603,27 +605,12 @@ double NarrowestFootprintWidth(const ObjectType& object) {
   if (points.empty()) {
     for (const Eigen::Vector3d& v : object.visual.vertices) points.emplace_back(v.x(), v.y());
   }
-  if (points.size() < 3) return 0.0;
-  // Convex hull (Andrew's monotone chain), counter-clockwise.
-  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& l, const Eigen::Vector2d& r) {
-    return l.x() < r.x() || (l.x() == r.x() && l.y() < r.y());
-  });
+  const std::vector<Eigen::Vector2d> hull = ConvexHull2d(std::move(points));
+  if (hull.size() < 3) return 0.0;
   const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
                         const Eigen::Vector2d& b) {
     return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
   };
-  std::vector<Eigen::Vector2d> hull(2 * points.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
-    hull[k++] = points[i];
-  }
-  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
-    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);
-  if (hull.size() < 3) return 0.0;
   // The narrowest width is attained with one plane on a hull edge.
   double narrowest = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < hull.size(); ++i) {
