@@ -48,6 +48,10 @@ sim-bench: build
 	  $(BUILD_DIR)/bin/sqgrasp-sim --scenario $$scenario --rounds 100 --seed 1 \
 	    --planner $$planner -o $(BUILD_DIR)/sim/$$scenario-$$planner.json \
 	    --plot $(BUILD_DIR)/sim/$$scenario-$$planner.png || exit 1; \
+	  $(BUILD_DIR)/bin/sqgrasp-sim --scenario $$scenario --rounds 100 --seed 1 \
+	    --planner $$planner --max-object-width 0.08 \
+	    -o $(BUILD_DIR)/sim/$$scenario-$$planner-fit.json \
+	    --plot $(BUILD_DIR)/sim/$$scenario-$$planner-fit.png || exit 1; \
 	done; done
 
 bench: build

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
 #include "sqgrasp/grasp/internal/parallel.h"
+#include "sqgrasp/pipeline/internal/silhouette.h"
 
 namespace sqgrasp {
 namespace {
@@ -90,10 +92,50 @@ void PlannerOptions::Validate() const {
   if (!(obstacle_min_height_m >= 0.0 && obstacle_min_height_m <= 0.1)) {
     fail("obstacle_min_height_m", obstacle_min_height_m, "it must be in [0, 0.1] m");
   }
+  if (!std::isfinite(max_centre_outside_silhouette_m)) {
+    fail("max_centre_outside_silhouette_m", max_centre_outside_silhouette_m,
+         "it must be finite (negative: no check)");
+  }
   if (obstacle_min_points_per_cell < 1) {
     fail("obstacle_min_points_per_cell", obstacle_min_points_per_cell, "it must be >= 1");
   }
 }
+
+namespace internal {
+
+double CentreOutsideSilhouette(const std::vector<Eigen::Vector3d>& points,
+                               const Eigen::Vector3d& centre, const Eigen::Vector3d& sensor) {
+  if (points.empty()) return 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  const double distance = (mean - sensor).norm();
+  if (!(distance > 1e-9)) return 0.0;
+  // Gnomonic projection onto the plane one unit along the mean direction.
+  const Eigen::Vector3d r = (mean - sensor) / distance;
+  const Eigen::Vector3d e1 = r.unitOrthogonal(), e2 = r.cross(e1);
+  const auto project = [&](const Eigen::Vector3d& p, Eigen::Vector2d* q) {
+    const Eigen::Vector3d d = p - sensor;
+    const double along = d.dot(r);
+    if (!(along > 1e-9)) return false;
+    *q = Eigen::Vector2d(d.dot(e1), d.dot(e2)) / along;
+    return true;
+  };
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo, q;
+  for (const Eigen::Vector3d& p : points) {
+    if (!project(p, &q)) continue;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  if (!(lo.x() <= hi.x())) return 0.0;
+  // A centre behind the sensor is as far outside as can be measured.
+  if (!project(centre, &q)) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d outside = (lo - q).cwiseMax(q - hi).cwiseMax(0.0);
+  return outside.maxCoeff() * distance;
+}
+
+}  // namespace internal
 
 Planner::Planner(PlannerOptions options) : options_(std::move(options)) { options_.Validate(); }
 
@@ -129,6 +171,20 @@ PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
         options_.scene.num_threads);
     auto plan_one = [&](std::size_t k) {
       if (model_of[k] < 0) return;
+      if (options_.max_centre_outside_silhouette_m >= 0.0) {
+        const double outside =
+            internal::CentreOutsideSilhouette(result.scene.segmentation.objects[k].cell_points,
+                                              models[model_of[k]].center_W(), sensor_origin);
+        if (outside > options_.max_centre_outside_silhouette_m) {
+          result.objects[k].no_grasp_reason =
+              "the model's centre lies " + Num(outside) +
+              " m outside the object's silhouette (more than max_centre_outside_silhouette_m " +
+              Num(options_.max_centre_outside_silhouette_m) +
+              "): the fit does not describe the object (e.g. the concave inside of a cup), so it "
+              "is not grasped";
+          return;
+        }
+      }
       ObjectGrasps grasps = PlanObjectGrasps(world, model_of[k], options_.gripper, options_.grasp);
       PlannedObject& out = result.objects[k];
       out.num_grasps = static_cast<int>(grasps.grasps.size());

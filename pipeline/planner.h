@@ -29,6 +29,13 @@ struct PlannerOptions {
   /// ... and in a cell with at least this many input points (a single point
   /// in a cell is sensor noise: a flying pixel, a stereo speck).
   int obstacle_min_points_per_cell = 2;
+  /// A model whose centre, seen from the sensor, lies more than this outside
+  /// its object's silhouette (the bounding rectangle of its points' viewing
+  /// directions, at the points' distance) is not grasped: the centroid of a
+  /// convex body always projects inside it, so the fit is wrong (a concave
+  /// piece, such as a cup's inner wall, fitted with a convex model lies
+  /// beside it). Negative: no check. Metres.
+  double max_centre_outside_silhouette_m = 0.01;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;

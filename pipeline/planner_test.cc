@@ -10,6 +10,7 @@
 
 #include "sqgrasp/grasp/internal/grasp_checks_test.h"
 #include "sqgrasp/perception/cloud_io.h"
+#include "sqgrasp/pipeline/internal/silhouette.h"
 #include "sqgrasp/synthetic/depth_camera.h"
 #include "sqgrasp/synthetic/view.h"
 
@@ -131,6 +132,25 @@ TEST(Planner, PlanNextPicksTheBestObjectAndSaysWhenTheTableIsClear) {
   const NextPick clear = planner.PlanNext(table_only, Vector3d::Zero());
   EXPECT_FALSE(clear.found);
   EXPECT_THAT(clear.reason, HasSubstr("the table is clear"));
+}
+
+TEST(CentreOutsideSilhouette, MeasuresHowFarTheCentreLiesBesideThePoints) {
+  // A 4 cm x 4 cm patch 0.5 m in front of the sensor.
+  std::vector<Vector3d> patch;
+  for (double x = -0.02; x <= 0.02 + 1e-12; x += 0.005) {
+    for (double y = -0.02; y <= 0.02 + 1e-12; y += 0.005) patch.emplace_back(x, y, 0.5);
+  }
+  const Vector3d sensor = Vector3d::Zero();
+  // Behind the patch (the unseen depth of the object): inside.
+  EXPECT_EQ(internal::CentreOutsideSilhouette(patch, Vector3d(0.01, 0.0, 0.55), sensor), 0.0);
+  // Beside it: 3 cm to the side at 0.5 m is 1 cm beyond the patch's edge.
+  EXPECT_NEAR(internal::CentreOutsideSilhouette(patch, Vector3d(0.03, 0.0, 0.5), sensor), 0.01,
+              1e-9);
+  // The same direction farther away is as far outside (in the patch's metres).
+  EXPECT_NEAR(internal::CentreOutsideSilhouette(patch, Vector3d(0.06, 0.0, 1.0), sensor), 0.01,
+              1e-9);
+  EXPECT_TRUE(std::isinf(internal::CentreOutsideSilhouette(patch, Vector3d(0, 0, -0.1), sensor)));
+  EXPECT_EQ(internal::CentreOutsideSilhouette({}, Vector3d::Zero(), sensor), 0.0);
 }
 
 TEST(PlannerOptions, ValidateNamesTheField) {

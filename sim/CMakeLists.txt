@@ -27,7 +27,8 @@ sqgrasp_module(sim
 target_include_directories(sqgrasp_sim PRIVATE ${SQGRASP_TINYXML_INCLUDE_DIR})
 
 # Reads the written PCDs back with perception's reader; TBB limits the threads
-# in the determinism test.
+# in the determinism test; pipeline's planner runs on rendered views.
 sqgrasp_test(sim_test
   SOURCES depth_renderer_test.cc object_set_test.cc physics_test.cc clutter_removal_test.cc
-  DEPS sqgrasp::sim sqgrasp::perception sqgrasp::geometry TBB::tbb)
+          planner_on_views_test.cc
+  DEPS sqgrasp::sim sqgrasp::pipeline sqgrasp::perception sqgrasp::geometry TBB::tbb)
