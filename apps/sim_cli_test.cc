@@ -86,8 +86,15 @@ void CheckResults(const Json& doc, int rounds) {
   }
   ASSERT_EQ(doc.at("rounds").size(), static_cast<std::size_t>(rounds));
   int listed = 0;
+  // GIGA's scales: packed 0.7–0.9, pile 0.8–1.0; one per object placed.
+  const bool packed = doc.at("scenario") == "packed";
   for (const Json& round : doc["rounds"]) {
     listed += round.at("attempts").size();
+    ASSERT_EQ(round.at("scales").size(), round.at("objects").size());
+    for (const Json& scale : round["scales"]) {
+      EXPECT_GE(scale.get<double>(), packed ? 0.7 : 0.8);
+      EXPECT_LE(scale.get<double>(), packed ? 0.9 : 1.0);
+    }
     // Only the top level carries gsr and dr.
     EXPECT_FALSE(round.contains("gsr"));
     EXPECT_FALSE(round.contains("dr"));

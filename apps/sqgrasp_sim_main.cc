@@ -230,6 +230,7 @@ int Run(const SimArgs& args) {
     round_list.push_back({{"round", r},
                           {"seed", round.seed},
                           {"objects", round.objects},
+                          {"scales", round.scales},
                           {"removed", round.removed},
                           {"end", round.end_reason},
                           {"attempts", attempts}});

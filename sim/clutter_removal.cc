@@ -235,7 +235,10 @@ std::vector<RoundRecord> RunClutterRemoval(const std::vector<ObjectType>& object
     round.seed = MixSeed(options.seed * 1000003ull + static_cast<std::uint64_t>(r));
     std::unique_ptr<SimWorld> world = SimWorld::Generate(
         options.scenario, object_set, options.objects_per_round, round.seed, options.physics);
-    for (const int i : world->RemainingObjects()) round.objects.push_back(world->object(i).name);
+    for (const int i : world->RemainingObjects()) {
+      round.objects.push_back(world->object(i).name);
+      round.scales.push_back(world->object(i).scale);
+    }
     std::mt19937_64 view_rng(MixSeed(round.seed));
     int consecutive_failures = 0;
     for (int view_index = 0;; ++view_index) {

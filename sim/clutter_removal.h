@@ -82,6 +82,7 @@ struct AttemptRecord {
 struct RoundRecord {
   std::uint64_t seed = 0;
   std::vector<std::string> objects;  ///< the types placed (after settling)
+  std::vector<double> scales;        ///< their scales (GIGA's 0.7–0.9 or 0.8–1.0)
   std::vector<AttemptRecord> attempts;
   int removed = 0;  ///< objects grasped and removed
   /// "cleared", "no_grasp", "consecutive_failures", "attempt_limit", or

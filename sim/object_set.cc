@@ -548,6 +548,7 @@ ObjectType ObjectType::Scaled(double factor) const {
     for (Eigen::Vector3d& v : part.vertices) v *= factor;
   }
   scaled.mass_kg = mass_kg * factor * factor * factor;
+  scaled.scale = scale * factor;
   return scaled;
 }
 

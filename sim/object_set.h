@@ -17,12 +17,15 @@ struct ObjectType {
   TriangleMesh visual;                        ///< rendered
   std::vector<TriangleMesh> collision_parts;  ///< convex parts, one MuJoCo geom each
   double mass_kg = 0.1;
+  /// The scale applied to the object as loaded or made (Scaled multiplies it).
+  double scale = 1.0;
 
   /// Axis-aligned bounds of the visual mesh in O (of the collision parts when
   /// the visual mesh is empty; zero when both are).
   Eigen::Vector3d min_corner() const;
   Eigen::Vector3d max_corner() const;
-  /// The same object scaled by `factor` about O (mass by factor³).
+  /// The same object scaled by `factor` about O (mass by factor³, `scale` by
+  /// factor).
   /// @throws std::invalid_argument unless factor is finite and positive.
   ObjectType Scaled(double factor) const;
 };

@@ -403,6 +403,8 @@ TEST(ObjectType, ScaledScalesBoundsAndMassByTheCube) {
   EXPECT_TRUE(
       half.collision_parts[0].vertices[7].isApprox(0.5 * box.collision_parts[0].vertices[7]));
   EXPECT_DOUBLE_EQ(half.mass_kg, 0.2 * 0.125);
+  EXPECT_DOUBLE_EQ(box.scale, 1.0);
+  EXPECT_DOUBLE_EQ(half.Scaled(0.8).scale, 0.4);
   EXPECT_THROW(box.Scaled(0.0), std::invalid_argument);
 }
 
