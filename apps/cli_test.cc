@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/apps/internal/read_file_test.h"
 #include "sqgrasp/grasp/gripper.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/internal/png_test_writer.h"
@@ -37,6 +38,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using Json = nlohmann::json;
+using sqgrasp::internal::ReadFile;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -45,13 +47,6 @@ struct CliRun {
   std::string out;
   std::string err;
 };
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::string Quote(const std::string& arg) {
   std::string quoted = "'";

@@ -16,10 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/apps/internal/read_file_test.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
+using sqgrasp::internal::ReadFile;
 using ::testing::HasSubstr;
 
 struct SimRun {
@@ -27,13 +30,6 @@ struct SimRun {
   std::string out;
   std::string err;
 };
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 class SimCliTest : public ::testing::Test {
  protected:

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/robot/internal/fnv1a.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -25,15 +27,6 @@ std::string Num(double value) {
   std::ostringstream out;
   out << value;
   return out.str();
-}
-
-std::uint64_t Fnv1a(const char* data, std::size_t size) {
-  std::uint64_t hash = 1469598103934665603ull;
-  for (std::size_t i = 0; i < size; ++i) {
-    hash ^= static_cast<unsigned char>(data[i]);
-    hash *= 1099511628211ull;
-  }
-  return hash;
 }
 
 // The grid of a map: cells per axis, and the lower corner on every axis,
@@ -351,7 +344,7 @@ std::string ReachabilityMap::Serialize() const {
   PutArray(&out, first_pose_);
   PutArray(&out, pose_index_);
   PutArray(&out, joints_);
-  Put(&out, Fnv1a(out.data(), out.size()));
+  Put(&out, internal::Fnv1a(out.data(), out.size()));
   return out;
 }
 
@@ -411,7 +404,7 @@ ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std
     bad("corrupt header (grid of " + std::to_string(map.n_) + " per axis, " +
         std::to_string(num_voxels) + " voxels, " + std::to_string(num_poses) + " poses).");
   }
-  if (Fnv1a(bytes.data(), body) != [&] {
+  if (internal::Fnv1a(bytes.data(), body) != [&] {
         std::uint64_t stored;
         std::memcpy(&stored, bytes.data() + body, sizeof(stored));
         return stored;

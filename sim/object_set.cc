@@ -516,29 +516,27 @@ std::string Millimetres(double metres) {
 
 }  // namespace
 
-Eigen::Vector3d ObjectType::min_corner() const {
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY);
-  const auto grow = [&lo](const TriangleMesh& mesh) {
-    for (const Eigen::Vector3d& v : mesh.vertices) lo = lo.cwiseMin(v);
-  };
-  grow(visual);
-  if (visual.vertices.empty()) {
-    for (const TriangleMesh& part : collision_parts) grow(part);
+namespace {
+
+// Axis-aligned bounds of the visual mesh (of the collision parts when it is
+// empty); zero when both are empty.
+Eigen::AlignedBox3d ObjectBounds(const ObjectType& object) {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& v : object.visual.vertices) box.extend(v);
+  if (object.visual.vertices.empty()) {
+    for (const TriangleMesh& part : object.collision_parts) {
+      for (const Eigen::Vector3d& v : part.vertices) box.extend(v);
+    }
   }
-  return lo.allFinite() ? lo : Eigen::Vector3d::Zero();
+  if (box.isEmpty()) box = Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  return box;
 }
 
-Eigen::Vector3d ObjectType::max_corner() const {
-  Eigen::Vector3d hi = Eigen::Vector3d::Constant(-INFINITY);
-  const auto grow = [&hi](const TriangleMesh& mesh) {
-    for (const Eigen::Vector3d& v : mesh.vertices) hi = hi.cwiseMax(v);
-  };
-  grow(visual);
-  if (visual.vertices.empty()) {
-    for (const TriangleMesh& part : collision_parts) grow(part);
-  }
-  return hi.allFinite() ? hi : Eigen::Vector3d::Zero();
-}
+}  // namespace
+
+Eigen::Vector3d ObjectType::min_corner() const { return ObjectBounds(*this).min(); }
+
+Eigen::Vector3d ObjectType::max_corner() const { return ObjectBounds(*this).max(); }
 
 ObjectType ObjectType::Scaled(double factor) const {
   CheckPositive("ObjectType::Scaled", "factor", factor);
