@@ -48,24 +48,10 @@ if(SQGRASP_SANITIZE)
   add_link_options(-fsanitize=${SQGRASP_SANITIZE})
 endif()
 
-# Sources include each other as "sqgrasp/<module>/<file>.h", exactly as an
-# installed user does. In the build tree build/include/sqgrasp/<module> is a
-# link to the module's folder (one link per module, never to the source root,
-# which would make a loop through the build directory).
-set(SQGRASP_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
-if(IS_SYMLINK ${SQGRASP_INCLUDE_ROOT}/sqgrasp)  # left by an older layout
-  file(REMOVE ${SQGRASP_INCLUDE_ROOT}/sqgrasp)
-endif()
-file(MAKE_DIRECTORY ${SQGRASP_INCLUDE_ROOT}/sqgrasp)
-function(sqgrasp_include_link folder)
-  if(NOT EXISTS ${SQGRASP_INCLUDE_ROOT}/sqgrasp/${folder})
-    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${SQGRASP_INCLUDE_ROOT}/sqgrasp/${folder}
-         SYMBOLIC)
-  endif()
-endfunction()
-foreach(folder geometry fitting perception synthetic robot grasp viewer pipeline sim apps)
-  sqgrasp_include_link(${folder})
-endforeach()
+# Every project include is "sqgrasp/<module>/<file>.h", a real path below the
+# project root (the tree holds the include paths; nothing is linked or copied
+# at configure time). Installed headers keep the same paths.
+set(SQGRASP_INCLUDE_ROOT ${PROJECT_SOURCE_DIR})
 
 # Absolute location of the shared test data, derived from the project root
 # (../shared/data); tests skip with a message where it is absent.
@@ -121,20 +107,7 @@ function(sqgrasp_test name)
                        PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
-add_subdirectory(geometry)
-add_subdirectory(fitting)
-add_subdirectory(perception)
-add_subdirectory(synthetic)
-add_subdirectory(robot)
-add_subdirectory(grasp)
-add_subdirectory(viewer)
-add_subdirectory(pipeline)
-add_subdirectory(sim)
-add_subdirectory(apps)
-add_subdirectory(bench)
-if(SQGRASP_BUILD_FUZZERS)
-  add_subdirectory(fuzz)
-endif()
+add_subdirectory(sqgrasp)
 
 # The package's config looks for Embree only when sqgrasp::sim is exported.
 if(TARGET sqgrasp_sim)

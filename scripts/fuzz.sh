@@ -11,7 +11,7 @@
 #
 # Configures and builds build-fuzz/ (only the fuzz targets, -j2). Each fuzzer
 # NAME_fuzzer gets its own corpus build-fuzz/fuzz/NAME_fuzzer/corpus, seeded
-# from fuzz/seeds/NAME/, and its dictionary fuzz/NAME.dict; it runs at most 2 s
+# from sqgrasp/fuzz/seeds/NAME/, and its dictionary sqgrasp/fuzz/NAME.dict; it runs at most 2 s
 # an input and 2 GB of memory, and prints
 #   fuzz: NAME_fuzzer: N executions in S s, no finding
 # or the path of the input that crashed. Every fuzzer runs even after a
@@ -27,7 +27,7 @@ fi
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 readonly BUILD_DIR=build-fuzz
-# The fuzzer NAME_fuzzer reads fuzz/seeds/NAME/ and fuzz/NAME.dict.
+# The fuzzer NAME_fuzzer reads sqgrasp/fuzz/seeds/NAME/ and sqgrasp/fuzz/NAME.dict.
 readonly NAMES=(cloud_reader reach_map robot_yaml)
 
 for tool in clang-14 clang++-14; do
@@ -64,11 +64,11 @@ fuzz_one() {
   local dir="${BUILD_DIR}/fuzz/${fuzzer}"
   local corpus="${dir}/corpus" findings="${dir}/findings" log="${dir}/fuzz.log"
   mkdir -p "${corpus}" "${findings}"
-  cp fuzz/seeds/"${name}"/* "${corpus}/"
+  cp sqgrasp/fuzz/seeds/"${name}"/* "${corpus}/"
   echo "fuzz.sh: fuzzing ${fuzzer} for ${seconds} s (log: ${log})" >&2
   local status=0
   "${BUILD_DIR}/bin/${fuzzer}" -max_total_time="${seconds}" -rss_limit_mb=2048 -timeout=2 \
-    -dict="fuzz/${name}.dict" -print_final_stats=1 -artifact_prefix="${findings}/" \
+    -dict="sqgrasp/fuzz/${name}.dict" -print_final_stats=1 -artifact_prefix="${findings}/" \
     "${corpus}" >"${log}" 2>&1 || status=$?
 
   local executions elapsed finding

@@ -413,7 +413,7 @@ TEST(CloudIoSeedTest, FuzzSeedsAreValidClouds) {
   // seed is accepted.
   int num_seeds = 0;
   for (const auto& entry :
-       fs::directory_iterator(std::string(SQGRASP_SOURCE_DIR) + "/fuzz/seeds/cloud_reader")) {
+       fs::directory_iterator(std::string(SQGRASP_SOURCE_DIR) + "/sqgrasp/fuzz/seeds/cloud_reader")) {
     SCOPED_TRACE(entry.path().string());
     EXPECT_NO_THROW(ReadPointCloud(entry.path().string()));
     ++num_seeds;

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Writes the seed corpora of fuzz/seeds/ (committed; rerun only to change them).
+"""Writes the seed corpora of sqgrasp/fuzz/seeds/ (committed; rerun only to change them).
 
-  fuzz/make_seeds.py [--sqgrasp build/bin/sqgrasp]
+  sqgrasp/fuzz/make_seeds.py [--sqgrasp build/bin/sqgrasp]
 
 cloud_reader/: small PCD/PLY files that ReadPointCloud() accepts: ascii,
 binary and binary_compressed PCD, ascii and binary PLY, organised and not, with
@@ -24,8 +24,9 @@ import struct
 import subprocess
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SEEDS = os.path.join(ROOT, "fuzz", "seeds")
+# The project root: this file is sqgrasp/fuzz/make_seeds.py.
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SEEDS = os.path.join(ROOT, "sqgrasp", "fuzz", "seeds")
 NAN = float("nan")
 
 

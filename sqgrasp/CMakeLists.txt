@@ -1,0 +1,16 @@
+# The modules in layer order (docs/architecture.md): each may include only the
+# layers below it, which scripts/check_layers.py checks in `make test`.
+add_subdirectory(geometry)
+add_subdirectory(fitting)
+add_subdirectory(perception)
+add_subdirectory(synthetic)
+add_subdirectory(robot)
+add_subdirectory(grasp)
+add_subdirectory(viewer)
+add_subdirectory(pipeline)
+add_subdirectory(sim)
+add_subdirectory(apps)
+add_subdirectory(bench)
+if(SQGRASP_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
