@@ -97,7 +97,8 @@ function(sqgrasp_test name)
   endif()
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} sqgrasp::testing GTest::gtest GTest::gmock
+                        GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${SQGRASP_WARNINGS})
   target_compile_definitions(${name} PRIVATE
       SQGRASP_SHARED_DATA_DIR="${SQGRASP_SHARED_DATA_DIR}"
@@ -126,6 +127,21 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/sqgrasp-config-version.cm
 install(FILES ${PROJECT_BINARY_DIR}/sqgrasp-config.cmake
     ${PROJECT_BINARY_DIR}/sqgrasp-config-version.cmake
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sqgrasp)
+
+# The layers (docs/architecture.md): every include in the tree, tests
+# included, goes down the layers or stays in its module, resolves to a file in
+# the tree, and never reaches into another module's internal/; the graph in
+# docs/architecture.md is the one the includes make. The self-test plants a
+# violation of each rule and checks that it is caught.
+if(BUILD_TESTING)
+  find_program(SQGRASP_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED
+               DOC "Debian's python3 (scripts/install-deps.sh), for scripts/check_layers.py")
+  add_test(NAME layering
+      COMMAND ${SQGRASP_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+              --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME layering_self_test
+      COMMAND ${SQGRASP_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
+endif()
 
 # The exported package works for a user: install into a scratch prefix, then
 # build and run a small find_package(sqgrasp) project against it.

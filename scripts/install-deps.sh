@@ -12,6 +12,8 @@ readonly PACKAGES=(
   cmake
   pkg-config
   git
+  # scripts/check_layers.py (the layering test) and the fuzz seed writer.
+  python3
   libeigen3-dev
   libpcl-dev
   nlohmann-json3-dev

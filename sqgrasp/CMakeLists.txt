@@ -1,5 +1,7 @@
 # The modules in layer order (docs/architecture.md): each may include only the
 # layers below it, which scripts/check_layers.py checks in `make test`.
+add_subdirectory(common)
+add_subdirectory(testing)
 add_subdirectory(geometry)
 add_subdirectory(fitting)
 add_subdirectory(perception)

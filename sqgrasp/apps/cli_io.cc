@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "sqgrasp/perception/internal/atomic_file.h"
+#include "sqgrasp/common/atomic_file.h"
 
 namespace sqgrasp::cli {
 namespace {
@@ -144,7 +144,7 @@ void CheckOutputPath(const std::string& path) {
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
   CheckOutputPath(path);
   try {
-    internal::WriteFileAtomically("-o '" + path + "'", path, contents);
+    ::sqgrasp::WriteFileAtomically("-o '" + path + "'", path, contents);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }

@@ -23,13 +23,14 @@
 #include <string>
 #include <vector>
 
-#include "sqgrasp/apps/internal/read_file_test.h"
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/grasp/gripper.h"
 #include "sqgrasp/perception/cloud_io.h"
-#include "sqgrasp/perception/internal/png_test_writer.h"
 #include "sqgrasp/robot/robot_model.h"
 #include "sqgrasp/synthetic/depth_camera.h"
 #include "sqgrasp/synthetic/view.h"
+#include "sqgrasp/testing/png_writer.h"
+#include "sqgrasp/testing/read_file.h"
 
 namespace sqgrasp {
 namespace {
@@ -38,9 +39,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using Json = nlohmann::json;
-using sqgrasp::internal::ReadFile;
-
-constexpr double kPi = 3.14159265358979323846;
+using test::ReadFile;
 
 struct CliRun {
   int exit_code = -1;
@@ -378,7 +377,7 @@ TEST_F(CliTest, SegmentDepthPngWritesOrganisedLabels) {
     }
   }
   const std::string png = (dir_ / "depth.png").string();
-  internal::WritePng(png, kWidth, kHeight, depth);
+  test::WritePng(png, kWidth, kHeight, depth);
   std::ofstream(dir_ / "camera.yaml")
       << "width: 160\nheight: 120\nfx: 120\nfy: 120\ncx: 79.5\ncy: 59.5\ndepth_scale: 0.001\n";
   const CliRun run = Run({"segment", "depth.png", "--intrinsics", "camera.yaml", "--mode",

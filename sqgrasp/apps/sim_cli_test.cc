@@ -16,13 +16,13 @@
 #include <string>
 #include <vector>
 
-#include "sqgrasp/apps/internal/read_file_test.h"
+#include "sqgrasp/testing/read_file.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
-using sqgrasp::internal::ReadFile;
+using sqgrasp::test::ReadFile;
 using ::testing::HasSubstr;
 
 struct SimRun {

@@ -26,13 +26,14 @@
 
 #include "sqgrasp/apps/cli_io.h"
 #include "sqgrasp/apps/plan_io.h"
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/atomic_file.h"
 #include "sqgrasp/fitting/fit.h"
 #include "sqgrasp/geometry/metrics.h"
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/depth_io.h"
-#include "sqgrasp/perception/internal/atomic_file.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
 #include "sqgrasp/pipeline/scene.h"
@@ -409,7 +410,7 @@ void EmitPlan(const PlanResult& plan, const PlannerOptions& options, const Outpu
   }
   if (!output.empty()) files.emplace_back(output, json);
   try {
-    internal::WriteFilesAtomically("sqgrasp", files);
+    WriteFilesAtomically("sqgrasp", files);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -590,7 +591,7 @@ int RunDemo(const DemoArgs& args) {
     const Grasp& best = planned.grasps.front();
     const Eigen::Vector3d approach_W = demo.X_WC.linear() * best.approach_W();
     const double from_vertical_deg =
-        std::acos(std::clamp(-approach_W.z(), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+        std::acos(std::clamp(-approach_W.z(), -1.0, 1.0)) * 180.0 / kPi;
     std::fprintf(stderr, "  %-3u %-18s %6.2f %22s %6d %7.3f %6.3f %7.0f°  %5.3f\n", fit.label,
                  demo.names[truth], best_iou, axes, planned.num_grasps, best.score, best.width_m,
                  from_vertical_deg, best.shift_m);
@@ -930,8 +931,8 @@ int RunReachBase(const ReachArgs& args) {
                  "sqgrasp reach base: best base at (%.3f, %.3f, %.3f) yaw %.1f deg reaches %d of "
                  "%zu tasks (IK), mean RI %.1f; %.0f ms\n",
                  best.X_WB.translation().x(), best.X_WB.translation().y(),
-                 best.X_WB.translation().z(), best.yaw_rad * 180.0 / 3.14159265358979323846,
-                 best.ik_reachable, X_WT.size(), best.mean_ri, elapsed_ms);
+                 best.X_WB.translation().z(), best.yaw_rad * 180.0 / kPi, best.ik_reachable,
+                 X_WT.size(), best.mean_ri, elapsed_ms);
   }
   return kExitSuccess;
 }

@@ -55,7 +55,8 @@ endif()
 # The simulator's depth renderer (only when sim/ is built, i.e. Embree is installed).
 if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND AND TARGET sqgrasp_sim)
   add_executable(sqgrasp-bench-render render_benchmark.cc)
-  target_link_libraries(sqgrasp-bench-render PRIVATE sqgrasp::sim TBB::tbb benchmark::benchmark)
+  target_link_libraries(sqgrasp-bench-render PRIVATE sqgrasp::sim sqgrasp::testing TBB::tbb
+      benchmark::benchmark)
   target_compile_options(sqgrasp-bench-render PRIVATE ${SQGRASP_WARNINGS})
   target_compile_definitions(sqgrasp-bench-render PRIVATE
       SQGRASP_SHARED_DATA_DIR="${SQGRASP_SHARED_DATA_DIR}")

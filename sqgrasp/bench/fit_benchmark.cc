@@ -18,7 +18,7 @@
 #include "sqgrasp/fitting/fit.h"
 #include "sqgrasp/geometry/metrics.h"
 #include "sqgrasp/synthetic/view.h"
-#include "statistics.h"
+#include "sqgrasp/bench/statistics.h"
 
 namespace sqgrasp {
 namespace {

@@ -11,7 +11,7 @@
 //   BM_SolveOwnLm, BM_SolveCeres/{all_points,per_point}  One and the same
 //       least-squares problem on a 1500-point view: all 11 parameters, radial
 //       residual, Cauchy loss, the default bounds, from a perturbed ground
-//       truth; our Levenberg–Marquardt (internal::SolveFromStart) against
+//       truth; our Levenberg–Marquardt (SolveFromStart) against
 //       Ceres with one residual block for all points or one per point (built
 //       only when Ceres is found). Every solve includes building the problem.
 //       Each must reach the other solver's final cost within 1 % or the
@@ -27,7 +27,7 @@
 // the figures of interest are the `_median` rows (wall time, `UseRealTime`).
 // Flags given on the command line win, e.g. --benchmark_repetitions=1 for a
 // quick look or --benchmark_filter=Solve for the solver comparison.
-// The array path of internal::EvaluateResidualsWithPose allocates ~40
+// The array path of EvaluateResidualsWithPose allocates ~40
 // point-sized temporaries per call, which glibc returns to the kernel (heap
 // trim) and faults in again on the next call; since glibc raises its trim
 // threshold after the first large free, figures then depend on what ran
@@ -55,9 +55,10 @@
 #include <ceres/ceres.h>
 #endif
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/fitting/fit.h"
-#include "sqgrasp/fitting/internal/residual.h"
-#include "sqgrasp/fitting/internal/solver.h"
+#include "sqgrasp/fitting/residual.h"
+#include "sqgrasp/fitting/solver.h"
 #include "sqgrasp/synthetic/view.h"
 
 namespace sqgrasp {
@@ -82,7 +83,6 @@ constexpr double kSolverFunctionTolerance = 1e-9;
 constexpr double kCostAgreement = 0.01;
 
 constexpr int kDefaultRepetitions = 5;
-constexpr double kPi = 3.14159265358979323846;
 
 // kViewsPerSize views of about `target_points` object points. Shapes and
 // cameras come from one seeded generator (the same at every size), the depth
@@ -189,8 +189,7 @@ struct SolveOutcome {
 };
 
 SolveOutcome SolveOwnLm(const SolverProblem& problem) {
-  const FitResult result =
-      internal::SolveFromStart(problem.points_C, problem.start_C, OwnLmOptions());
+  const FitResult result = SolveFromStart(problem.points_C, problem.start_C, OwnLmOptions());
   SolveOutcome out;
   out.cost_per_point = result.summary.final_cost;
   out.iterations = result.summary.iterations;
@@ -244,14 +243,14 @@ class PointCost final : public ceres::SizedCostFunction<1, 5, 3, 4> {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const Eigen::Map<const internal::ShapeVector> shape(parameters[0]);
+    const Eigen::Map<const ShapeVector> shape(parameters[0]);
     const Eigen::Map<const Eigen::Vector3d> p_CO(parameters[1]);
     const Eigen::Map<const Eigen::Quaterniond> q(parameters[2]);
     const double q_norm = q.norm();
     const Eigen::Quaterniond q_unit(q.coeffs() / q_norm);
     Eigen::Matrix<double, 1, 11> J = Eigen::Matrix<double, 1, 11>::Zero();
-    const internal::PointResidual res = internal::EvaluateResidualWithPose(
-        ResidualKind::kRadial, shape, q_unit.toRotationMatrix(), p_CO, p_C_, &J);
+    const PointResidual res = EvaluateResidualWithPose(ResidualKind::kRadial, shape,
+                                                       q_unit.toRotationMatrix(), p_CO, p_C_, &J);
     // As in our solver, a point at the centre contributes nothing.
     residuals[0] = res.valid ? res.r : 0.0;
     if (jacobians == nullptr) return true;
@@ -270,7 +269,7 @@ class PointCost final : public ceres::SizedCostFunction<1, 5, 3, 4> {
 };
 
 // One residual block for all points, evaluated on whole arrays by
-// internal::EvaluateResidualsWithPose. A ceres::LossFunction would act on the
+// EvaluateResidualsWithPose. A ceres::LossFunction would act on the
 // block's squared norm, so the Cauchy loss ρ(s) = c² log(1 + s/c²) is folded
 // into the residuals instead: r̃ = r √(ρ(r²)/r²) has ½ Σ r̃² = ½ Σ ρ(r²), the
 // same objective as per-point blocks with ceres::CauchyLoss, and
@@ -285,16 +284,16 @@ class AllPointsCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const Eigen::Map<const internal::ShapeVector> shape(parameters[0]);
+    const Eigen::Map<const ShapeVector> shape(parameters[0]);
     const Eigen::Map<const Eigen::Vector3d> p_CO(parameters[1]);
     const Eigen::Map<const Eigen::Quaterniond> q(parameters[2]);
     const double q_norm = q.norm();
     const Eigen::Quaterniond q_unit(q.coeffs() / q_norm);
     const bool want_jacobian = jacobians != nullptr;
     Eigen::VectorXd r;
-    internal::JacobianMatrix J;
-    internal::EvaluateResidualsWithPose(ResidualKind::kRadial, shape, q_unit.toRotationMatrix(),
-                                        p_CO, *points_C_, &r, want_jacobian ? &J : nullptr);
+    ResidualJacobian J;
+    EvaluateResidualsWithPose(ResidualKind::kRadial, shape, q_unit.toRotationMatrix(), p_CO,
+                              *points_C_, &r, want_jacobian ? &J : nullptr);
     const Eigen::Index n = r.size();
     // Invalid points (NaN) contribute nothing, as in our solver.
     const Eigen::ArrayXd r0 = r.array().isNaN().select(0.0, r.array());

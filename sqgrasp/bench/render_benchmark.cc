@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "sqgrasp/sim/depth_renderer.h"
-#include "sqgrasp/sim/internal/obj_test_reader.h"
+#include "sqgrasp/testing/obj_reader.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -47,14 +47,14 @@ const YcbScene& Scene() {
     for (const char* name : names) {
       const std::string path = dir + name + "/textured.obj";
       if (!std::filesystem::exists(path)) return std::make_unique<YcbScene>();
-      s->meshes.push_back(internal::ReadObjForTest(path));
+      s->meshes.push_back(test::ReadObjForTest(path));
       s->triangles += static_cast<int>(s->meshes.back().triangles.size());
     }
     const double xy[5][2] = {
         {-0.12, -0.08}, {0.0, -0.12}, {0.12, -0.05}, {-0.08, 0.1}, {0.09, 0.1}};
     for (std::size_t k = 0; k < s->meshes.size(); ++k) {
       s->meshes_W.emplace_back(&s->meshes[k],
-                               internal::StandOnTable(s->meshes[k], xy[k][0], xy[k][1], 0.7 * k));
+                               test::StandOnTable(s->meshes[k], xy[k][0], xy[k][1], 0.7 * k));
     }
     return s;
   }();
@@ -74,8 +74,8 @@ void BM_RenderYcb(benchmark::State& state) {
   }
   CameraModel camera;
   if (state.range(0) == 0) {
-    camera.width = camera.height = 1;
-    camera.cx = camera.cy = 0.0;
+    camera.intrinsics.width = camera.intrinsics.height = 1;
+    camera.intrinsics.cx = camera.intrinsics.cy = 0.0;
   }
   auto renderer = std::make_unique<DepthRenderer>(0.5);
   const Eigen::Isometry3d X_WC = LookAtCamera({0.0, 0.0, 0.05}, 0.7, 0.8, 0.4);

@@ -46,6 +46,7 @@
 #include <random>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/robot/kdl_ik.h"
 #include "sqgrasp/robot/kinematic_chain.h"
 #include "sqgrasp/robot/panda_kinematics.h"
@@ -55,8 +56,6 @@
 
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::vector<JointVector6> RandomConfigurations(int count, unsigned seed) {
   std::mt19937_64 rng(seed);

@@ -16,14 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/atomic_file.h"
 #include "sqgrasp/perception/cloud_io.h"
-#include "sqgrasp/perception/internal/atomic_file.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/perception/segmentation_score.h"
 #include "sqgrasp/pipeline/scene.h"
 #include "sqgrasp/synthetic/clutter.h"
 #include "sqgrasp/synthetic/view.h"
-#include "statistics.h"
+#include "sqgrasp/bench/statistics.h"
 
 namespace sqgrasp {
 namespace {
@@ -142,7 +142,7 @@ void WriteReport(const nlohmann::json& report, const std::string& output) {
   if (output.empty()) {
     std::cout << text << std::flush;
   } else {
-    internal::WriteFileAtomically("sqgrasp-bench-segment", output, text);
+    WriteFileAtomically("sqgrasp-bench-segment", output, text);
   }
 }
 

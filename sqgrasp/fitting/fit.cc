@@ -4,23 +4,21 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/fitting/initial_pose.h"
-#include "sqgrasp/fitting/internal/residual.h"
-#include "sqgrasp/fitting/internal/solver.h"
+#include "sqgrasp/fitting/residual.h"
+#include "sqgrasp/fitting/solver.h"
 
 namespace sqgrasp {
 namespace {
 
-using internal::EvaluateResidualWithPose;
-using internal::PointResidual;
-using internal::ShapeVector;
 using Vector11d = Eigen::Matrix<double, 11, 1>;
 using Matrix11d = Eigen::Matrix<double, 11, 11>;
 constexpr int kMinPoints = 10;
@@ -38,7 +36,7 @@ enum class TableConstraint { kNone, kContact, kAbove };
 // 1500 points is 130 kB: allocated per call it would go to the kernel).
 struct Workspace {
   Eigen::VectorXd r;
-  internal::JacobianMatrix J;
+  ResidualJacobian J;
   Eigen::VectorXd sqrt_w;
 };
 
@@ -90,9 +88,9 @@ double Evaluate(const Problem& problem, const Model& m, LinearSystem* system) {
   const auto& points = *problem.points;
   const double c2 = problem.loss_scale * problem.loss_scale;
   Eigen::VectorXd& r = workspace.r;
-  internal::JacobianMatrix& J = workspace.J;
-  const int num_valid = internal::EvaluateResidualsWithPose(problem.kind, m.shape, m.R, m.t, points,
-                                                            &r, system ? &J : nullptr);
+  ResidualJacobian& J = workspace.J;
+  const int num_valid =
+      EvaluateResidualsWithPose(problem.kind, m.shape, m.R, m.t, points, &r, system ? &J : nullptr);
   // IRLS: the Cauchy loss rho(s) = c^2 log(1 + s/c^2) weights each row by
   // rho'(s) = 1 / (1 + s/c^2); rows are scaled by sqrt(weight) for one GEMM.
   const Eigen::ArrayXd invalid = r.array().isNaN().cast<double>();
@@ -438,14 +436,14 @@ struct SurfaceGrid {
   std::vector<double> log_cos_omega, log_sin_omega, sign_cos_omega, sign_sin_omega;
   SurfaceGrid() {
     for (int i = 0; i < kViolationEta; ++i) {
-      const double eta = -M_PI / 2 + M_PI * (i + 0.5) / kViolationEta;
+      const double eta = -kPi / 2 + kPi * (i + 0.5) / kViolationEta;
       log_cos_eta.push_back(std::log(std::cos(eta)));  // cos > 0 inside the open range
       log_sin_eta.push_back(std::log(std::abs(std::sin(eta))));
       sign_sin_eta.push_back(eta < 0 ? -1.0 : 1.0);
       ones_eta.push_back(1.0);
     }
     for (int j = 0; j < kViolationOmega; ++j) {
-      const double omega = -M_PI + 2 * M_PI * (j + 0.5) / kViolationOmega;
+      const double omega = -kPi + 2 * kPi * (j + 0.5) / kViolationOmega;
       log_cos_omega.push_back(std::log(std::abs(std::cos(omega))));
       log_sin_omega.push_back(std::log(std::abs(std::sin(omega))));
       sign_cos_omega.push_back(std::cos(omega) < 0 ? -1.0 : 1.0);
@@ -606,7 +604,7 @@ std::string FitOptions::Validate() const {
 }
 
 FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   if (const std::string error = options.Validate(); !error.empty())
     throw std::invalid_argument("FitSuperquadric(): " + error);
 
@@ -734,7 +732,7 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
       m.R = R;
       double e2 = 1.0;
       if (turn == 1) {
-        m.R = R * Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        m.R = R * Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
         axes.head<2>().setConstant(h.head<2>().mean() * std::sqrt(2.0));
         e2 = 1.5;
       }
@@ -816,8 +814,8 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
   X_WO.translation() = best.t;
   FitResult result{Superquadric(best.shape.head<3>(), best.shape[3], best.shape[4], X_WO), {}};
   Eigen::VectorXd radial;
-  internal::EvaluateResidualsWithPose(ResidualKind::kRadial, best.shape, X_WO.linear(),
-                                      X_WO.translation(), points, &radial, nullptr);
+  EvaluateResidualsWithPose(ResidualKind::kRadial, best.shape, X_WO.linear(), X_WO.translation(),
+                            points, &radial, nullptr);
   const double sum_sq = radial.array().isNaN().select(0.0, radial.array().square()).sum();
   FitSummary& s = result.summary;
   s.termination = final_summary.termination;
@@ -829,16 +827,13 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
   s.rms_radial_m = std::sqrt(sum_sq / static_cast<double>(points.size()));
   s.num_points = static_cast<int>(points.size());
   s.num_outliers_removed = num_finite - static_cast<int>(points.size());
-  s.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  s.time_ms = stopwatch.ElapsedMs();
   return result;
 }
 
-namespace internal {
-
 FitResult SolveFromStart(const std::vector<Eigen::Vector3d>& points, const Superquadric& start,
                          const FitOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   Workspace workspace;
   Problem problem = MakeProblem(options, &workspace);
   problem.points = &points;
@@ -857,10 +852,8 @@ FitResult SolveFromStart(const std::vector<Eigen::Vector3d>& points, const Super
   result.summary.iterations = summary.iterations;
   result.summary.final_cost = summary.cost / static_cast<double>(points.size());
   result.summary.num_points = static_cast<int>(points.size());
-  result.summary.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  result.summary.time_ms = stopwatch.ElapsedMs();
   return result;
 }
 
-}  // namespace internal
 }  // namespace sqgrasp

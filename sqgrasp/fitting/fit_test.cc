@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/metrics.h"
 #include "sqgrasp/geometry/sampling.h"
 #include "sqgrasp/perception/cloud_io.h"
@@ -48,7 +49,7 @@ std::vector<double> SingleViewIous(int n, double noise, double outliers, unsigne
 
 TEST(FitSuperquadric, RecoversCompleteNoiselessShapes) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> axis(0.02, 0.12), exponent(0.2, 1.8), angle(-M_PI, M_PI);
+  std::uniform_real_distribution<double> axis(0.02, 0.12), exponent(0.2, 1.8), angle(-kPi, kPi);
   int good = 0;
   const int n = 20;
   for (int i = 0; i < n; ++i) {
@@ -89,7 +90,7 @@ TEST(FitSuperquadric, TenPercentOutliersDoNotWreckTheFit) {
 TEST(FitSuperquadric, RecoversAnObjectLyingOnItsSide) {
   // A cylinder whose axis (a3) is horizontal: a1 is vertical.
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
-  X_WO.linear() = Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitY()).toRotationMatrix() *
+  X_WO.linear() = Eigen::AngleAxisd(kPi / 2, Vector3d::UnitY()).toRotationMatrix() *
                   Eigen::AngleAxisd(0.3, Vector3d::UnitZ()).toRotationMatrix();
   X_WO.translation() = Vector3d(0, 0, 0.035);
   const Superquadric object(Vector3d(0.035, 0.035, 0.09), 0.2, 1.0, X_WO);

@@ -6,6 +6,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -14,7 +16,7 @@ using Eigen::Vector3d;
 
 TEST(MinAreaRectangle, RecoversRotatedRectangleExactly) {
   std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> u(-1, 1), angle(-M_PI, M_PI);
+  std::uniform_real_distribution<double> u(-1, 1), angle(-kPi, kPi);
   for (int trial = 0; trial < 50; ++trial) {
     const double theta = angle(rng);
     const Vector2d axis(std::cos(theta), std::sin(theta)), perp(-axis.y(), axis.x());

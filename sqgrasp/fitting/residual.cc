@@ -1,4 +1,4 @@
-#include "sqgrasp/fitting/internal/residual.h"
+#include "sqgrasp/fitting/residual.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,6 @@
 #include "sqgrasp/geometry/log_space.h"
 
 namespace sqgrasp {
-namespace internal {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -155,7 +154,7 @@ Eigen::ArrayXd Exp(const Eigen::ArrayXd& a) {
 // 0.1–0.2 ms per 1500-point call in a fresh process).
 int EvaluateChunk(ResidualKind kind, const ShapeConstants& k, const Eigen::Matrix3d& R_WO,
                   const Eigen::Vector3d& p_WO, const Eigen::Vector3d* pts, Eigen::Index n,
-                  Eigen::Index row0, double* r_out, JacobianMatrix* J) {
+                  Eigen::Index row0, double* r_out, ResidualJacobian* J) {
   using Eigen::ArrayXd;
   ArrayXd x(n), y(n), z(n);
   const Eigen::Matrix3d R_OW = R_WO.transpose();
@@ -263,7 +262,7 @@ int EvaluateChunk(ResidualKind kind, const ShapeConstants& k, const Eigen::Matri
 int EvaluateResidualsWithPose(ResidualKind kind, const ShapeVector& shape,
                               const Eigen::Matrix3d& R_WO, const Eigen::Vector3d& p_WO,
                               const std::vector<Eigen::Vector3d>& points_W, Eigen::VectorXd* r,
-                              JacobianMatrix* J) {
+                              ResidualJacobian* J) {
   constexpr Eigen::Index kChunk = 256;
   const ShapeConstants k(shape);
   const Eigen::Index n = static_cast<Eigen::Index>(points_W.size());
@@ -278,5 +277,4 @@ int EvaluateResidualsWithPose(ResidualKind kind, const ShapeVector& shape,
   return num_valid;
 }
 
-}  // namespace internal
 }  // namespace sqgrasp

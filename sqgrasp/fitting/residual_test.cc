@@ -1,4 +1,4 @@
-#include "sqgrasp/fitting/internal/residual.h"
+#include "sqgrasp/fitting/residual.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,6 @@
 #include "sqgrasp/geometry/superquadric.h"
 
 namespace sqgrasp {
-namespace internal {
 namespace {
 
 using Eigen::Vector3d;
@@ -96,11 +95,9 @@ TEST(Residual, FiniteOnAxesAndPlanesWithSmallExponents) {
 }
 
 }  // namespace
-}  // namespace internal
 }  // namespace sqgrasp
 
 namespace sqgrasp {
-namespace internal {
 namespace {
 
 TEST(Residual, PoseJacobianMatchesFiniteDifferences) {
@@ -141,11 +138,9 @@ TEST(Residual, PoseJacobianMatchesFiniteDifferences) {
 }
 
 }  // namespace
-}  // namespace internal
 }  // namespace sqgrasp
 
 namespace sqgrasp {
-namespace internal {
 namespace {
 
 TEST(Residual, BatchEvaluationMatchesPointwise) {
@@ -165,7 +160,7 @@ TEST(Residual, BatchEvaluationMatchesPointwise) {
       points.push_back(t + R * Vector3d(0, 0, 0.05));             // on the canonical z axis
       if (trial == 0) points.push_back(t + Vector3d(1e9, 0, 0));  // forces the scalar path
       Eigen::VectorXd r;
-      JacobianMatrix J;
+      ResidualJacobian J;
       const int valid = EvaluateResidualsWithPose(kind, s, R, t, points, &r, &J);
       int expected_valid = 0;
       for (size_t i = 0; i < points.size(); ++i) {
@@ -188,5 +183,4 @@ TEST(Residual, BatchEvaluationMatchesPointwise) {
 }
 
 }  // namespace
-}  // namespace internal
 }  // namespace sqgrasp

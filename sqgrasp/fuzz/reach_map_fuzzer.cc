@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "sqgrasp/robot/internal/fnv1a.h"
+#include "sqgrasp/common/hash.h"
 #include "sqgrasp/robot/reach_map.h"
 
 namespace {
@@ -96,7 +96,7 @@ void Exercise(const ReachabilityMap& map, const std::string& bytes) {
   const double resolution = map.options().resolution_m;
   const Eigen::Vector3d lo = map.VoxelCenter(0, 0, 0).array() - 1.5 * resolution;
   const Eigen::Vector3d hi = map.VoxelCenter(n - 1, n - 1, n - 1).array() + 1.5 * resolution;
-  std::mt19937_64 rng(sqgrasp::internal::Fnv1a(bytes.data(), bytes.size()));
+  std::mt19937_64 rng(sqgrasp::Fnv1a(bytes.data(), bytes.size()));
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 16; ++trial) {
     const Eigen::Vector3d u(unit(rng), unit(rng), unit(rng));
@@ -131,7 +131,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
   if (fix_checksum && bytes.size() >= sizeof(std::uint64_t)) {
     const std::size_t body = bytes.size() - sizeof(std::uint64_t);
-    const std::uint64_t checksum = sqgrasp::internal::Fnv1a(bytes.data(), body);
+    const std::uint64_t checksum = sqgrasp::Fnv1a(bytes.data(), body);
     std::memcpy(&bytes[body], &checksum, sizeof(checksum));
   }
   ReachabilityMap map;

@@ -1,7 +1,7 @@
 sqgrasp_module(geometry
   SOURCES superquadric.cc plane.cc sampling.cc mesh.cc metrics.cc deformation.cc
           supertoroid.cc raycast.cc polygon.cc principal_axes.cc
-  DEPS Eigen3::Eigen)
+  DEPS sqgrasp::common Eigen3::Eigen)
 
 sqgrasp_test(geometry_test
   SOURCES superquadric_test.cc plane_test.cc sampling_test.cc mesh_test.cc metrics_test.cc

@@ -8,10 +8,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Vector3d RandomPoint(std::mt19937_64& rng, double half_extent) {
   std::uniform_real_distribution<double> unit(-half_extent, half_extent);

@@ -7,10 +7,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Isometry3d Translation(double x, double y, double z) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

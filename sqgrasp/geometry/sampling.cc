@@ -5,11 +5,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kHalfPi = kPi / 2;
 constexpr double kQuarterPi = kPi / 4;
 /// Below this angle the end-point step of DESIGN.md §9 replaces the first-order step.
 constexpr double kEndZoneRad = 0.1;

@@ -8,10 +8,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// A random shape at a random pose: semi-axes 2–12 cm, exponents in [0.1, 1.9].
 Superquadric RandomShape(std::mt19937_64& rng) {

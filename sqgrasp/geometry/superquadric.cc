@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/log_space.h"
 
 namespace sqgrasp {
@@ -41,10 +42,10 @@ void CheckRange(const char* name, double value, double lo, double hi, const char
 
 // cos and sin that are exactly 0 at ±pi/2 and ±pi (std::cos(pi/2) is 6e-17,
 // which a small exponent would blow up to a visible offset).
-double Cos(double t) { return std::sin(M_PI / 2 - std::abs(t)); }
+double Cos(double t) { return std::sin(kPi / 2 - std::abs(t)); }
 double Sin(double t) {
-  if (t > M_PI / 2) return std::sin(M_PI - t);
-  if (t < -M_PI / 2) return -std::sin(M_PI + t);
+  if (t > kPi / 2) return std::sin(kPi - t);
+  if (t < -kPi / 2) return -std::sin(kPi + t);
   return std::sin(t);
 }
 
@@ -201,13 +202,13 @@ double SuperellipseCurvature(double a, double b, double e, double t) {
 }
 
 double PrincipalCurvature(const Superquadric& sq, PrincipalPlane plane, double t) {
-  if (!(t >= -1e-12 && t <= M_PI / 2 + 1e-12)) {
+  if (!(t >= -1e-12 && t <= kPi / 2 + 1e-12)) {
     std::ostringstream msg;
     msg << "PrincipalCurvature(): angle " << t << " rad is outside [0, pi/2]; use the symmetry "
         << "of the superellipse to map other quadrants.";
     throw std::invalid_argument(msg.str());
   }
-  t = std::clamp(t, 0.0, M_PI / 2);
+  t = std::clamp(t, 0.0, kPi / 2);
   switch (plane) {
     case PrincipalPlane::kXY:
       return SuperellipseCurvature(sq.a1(), sq.a2(), sq.e2(), t);

@@ -8,6 +8,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -30,7 +32,7 @@ Superquadric RandomSuperquadric(std::mt19937_64& rng, double min_e = kMinExponen
 
 TEST(Superquadric, SurfacePointsHaveUnitInsideOutsideAndZeroRadialDistance) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> eta(-M_PI / 2, M_PI / 2), omega(-M_PI, M_PI);
+  std::uniform_real_distribution<double> eta(-kPi / 2, kPi / 2), omega(-kPi, kPi);
   for (int shape = 0; shape < 200; ++shape) {
     const Superquadric sq = RandomSuperquadric(rng);
     for (int i = 0; i < 50; ++i) {
@@ -43,7 +45,7 @@ TEST(Superquadric, SurfacePointsHaveUnitInsideOutsideAndZeroRadialDistance) {
 
 TEST(Superquadric, SignedRadialDistanceIsPositiveOutsideNegativeInside) {
   std::mt19937_64 rng(8);
-  std::uniform_real_distribution<double> eta(-M_PI / 2, M_PI / 2), omega(-M_PI, M_PI);
+  std::uniform_real_distribution<double> eta(-kPi / 2, kPi / 2), omega(-kPi, kPi);
   for (int shape = 0; shape < 50; ++shape) {
     const Superquadric sq = RandomSuperquadric(rng);
     const Vector3d s_O = sq.SurfacePointO(eta(rng), omega(rng));
@@ -77,7 +79,7 @@ TEST(Superquadric, NormalMatchesFiniteDifferenceGradient) {
 
 TEST(Superquadric, ParametricNormalMatchesImplicitNormal) {
   std::mt19937_64 rng(10);
-  std::uniform_real_distribution<double> eta(-1.5, 1.5), omega(-M_PI, M_PI);
+  std::uniform_real_distribution<double> eta(-1.5, 1.5), omega(-kPi, kPi);
   for (int shape = 0; shape < 100; ++shape) {
     const Superquadric sq = RandomSuperquadric(rng);
     for (int i = 0; i < 20; ++i) {
@@ -108,7 +110,7 @@ TEST(Superquadric, SphereMatchesClosedForms) {
   EXPECT_NEAR(sphere.InsideOutside(p_W), d.squaredNorm() / (r * r), 1e-9);
   EXPECT_NEAR(sphere.SignedRadialDistance(p_W), d.norm() - r, 1e-12);
   EXPECT_LT((sphere.Normal(p_W) - d.normalized()).norm(), 1e-12);
-  EXPECT_NEAR(sphere.Volume(), 4.0 / 3.0 * M_PI * r * r * r, 1e-15);
+  EXPECT_NEAR(sphere.Volume(), 4.0 / 3.0 * kPi * r * r * r, 1e-15);
   EXPECT_NEAR(sphere.Support(Vector3d(0, 0, 1)), 0.3 + r, 1e-12);
   EXPECT_NEAR(PrincipalCurvature(sphere, PrincipalPlane::kXZ, 0.7), 1.0 / r, 1e-9);
 }
@@ -116,7 +118,7 @@ TEST(Superquadric, SphereMatchesClosedForms) {
 TEST(Superquadric, CubeAndCylinderLimitsApproachClosedForms) {
   const Vector3d a(0.03, 0.04, 0.05);
   const double box = 8 * a.prod();
-  const double cylinder = 2 * M_PI * a.prod();
+  const double cylinder = 2 * kPi * a.prod();
   // Volume approaches the limits monotonically as the exponents shrink; at the
   // smallest accepted exponent the residual is a few percent (rounded edges).
   const Superquadric cube(a, kMinExponent, kMinExponent);
@@ -167,7 +169,7 @@ TEST(Superquadric, SupportMatchesMaximumOverSurfaceSamples) {
     double best = -1e9;
     for (int i = 0; i <= 300; ++i) {
       for (int j = 0; j < 600; ++j) {
-        const Vector3d p = sq.SurfacePoint(-M_PI / 2 + M_PI * i / 300, -M_PI + 2 * M_PI * j / 600);
+        const Vector3d p = sq.SurfacePoint(-kPi / 2 + kPi * i / 300, -kPi + 2 * kPi * j / 600);
         best = std::max(best, u.dot(p));
       }
     }
@@ -195,7 +197,7 @@ TEST(Superquadric, StableForFarPointsNearCentreAndSmallExponents) {
 TEST(Superquadric, CurvatureMatchesFiniteDifferencesOfParametricCurve) {
   for (double e : {0.2, 0.5, 1.0, 1.4, 1.9}) {
     const double a = 0.04, b = 0.07;
-    for (double t = 0.05; t < M_PI / 2 - 0.04; t += 0.1) {
+    for (double t = 0.05; t < kPi / 2 - 0.04; t += 0.1) {
       // Signed curvature of (x(t), y(t)) = (a cos^e t, b sin^e t) by central differences.
       const double h = 1e-4;
       auto x = [&](double s) { return a * SignedPow(std::cos(s), e); };
@@ -214,14 +216,14 @@ TEST(Superquadric, CurvatureMatchesFiniteDifferencesOfParametricCurve) {
 TEST(Superquadric, CurvatureAtAxesIsFlatEllipticOrCorner) {
   EXPECT_EQ(SuperellipseCurvature(0.04, 0.07, 0.5, 0.0), 0.0);
   EXPECT_NEAR(SuperellipseCurvature(0.04, 0.07, 1.0, 0.0), 0.04 / (0.07 * 0.07), 1e-9);
-  EXPECT_NEAR(SuperellipseCurvature(0.04, 0.07, 1.0, M_PI / 2), 0.07 / (0.04 * 0.04), 1e-9);
+  EXPECT_NEAR(SuperellipseCurvature(0.04, 0.07, 1.0, kPi / 2), 0.07 / (0.04 * 0.04), 1e-9);
   EXPECT_TRUE(std::isinf(SuperellipseCurvature(0.04, 0.07, 1.5, 0.0)));
   // For e < 1 the least curved points are on the axes, for e > 1 at 45 degrees
   // (thesis fig. 3.4.2): "minimum curvature" must pick the flattest point.
   EXPECT_LT(SuperellipseCurvature(0.05, 0.05, 0.5, 0.01),
-            SuperellipseCurvature(0.05, 0.05, 0.5, M_PI / 4));
+            SuperellipseCurvature(0.05, 0.05, 0.5, kPi / 4));
   EXPECT_GT(SuperellipseCurvature(0.05, 0.05, 1.5, 0.01),
-            SuperellipseCurvature(0.05, 0.05, 1.5, M_PI / 4));
+            SuperellipseCurvature(0.05, 0.05, 1.5, kPi / 4));
   const Superquadric sq(Vector3d(0.04, 0.05, 0.06), 0.5, 1.0);
   EXPECT_THROW(PrincipalCurvature(sq, PrincipalPlane::kXY, 2.0), std::invalid_argument);
 }
@@ -254,11 +256,11 @@ namespace {
 
 TEST(Superquadric, SurfacePointAtPolesAndAxesIsExactForSmallExponents) {
   const Superquadric sq(Eigen::Vector3d(0.02, 0.05, 0.1), kMinExponent, kMinExponent);
-  EXPECT_TRUE(sq.SurfacePointO(M_PI / 2, 0.3).isApprox(Eigen::Vector3d(0, 0, 0.1)));
-  EXPECT_TRUE(sq.SurfacePointO(-M_PI / 2, 0.3).isApprox(Eigen::Vector3d(0, 0, -0.1)));
-  EXPECT_NEAR(sq.SurfacePointO(0.0, M_PI / 2).x(), 0.0, 1e-15);
-  EXPECT_NEAR(sq.SurfacePointO(0.0, M_PI).y(), 0.0, 1e-15);
-  EXPECT_NEAR(sq.SurfacePointO(0.0, -M_PI).y(), 0.0, 1e-15);
+  EXPECT_TRUE(sq.SurfacePointO(kPi / 2, 0.3).isApprox(Eigen::Vector3d(0, 0, 0.1)));
+  EXPECT_TRUE(sq.SurfacePointO(-kPi / 2, 0.3).isApprox(Eigen::Vector3d(0, 0, -0.1)));
+  EXPECT_NEAR(sq.SurfacePointO(0.0, kPi / 2).x(), 0.0, 1e-15);
+  EXPECT_NEAR(sq.SurfacePointO(0.0, kPi).y(), 0.0, 1e-15);
+  EXPECT_NEAR(sq.SurfacePointO(0.0, -kPi).y(), 0.0, 1e-15);
 }
 
 }  // namespace

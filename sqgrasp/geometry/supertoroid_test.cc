@@ -8,10 +8,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(Supertoroid, ParametricPointsLieOnTheImplicitSurface) {
   std::mt19937_64 rng(41);

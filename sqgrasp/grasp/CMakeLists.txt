@@ -1,7 +1,7 @@
 sqgrasp_module(grasp
   SOURCES gripper.cc contacts.cc grasp.cc
   DEPS sqgrasp::geometry
-  PRIVATE_DEPS yaml-cpp TBB::tbb)
+  PRIVATE_DEPS yaml-cpp)
 
 sqgrasp_test(grasp_test
   SOURCES gripper_test.cc contacts_test.cc grasp_test.cc

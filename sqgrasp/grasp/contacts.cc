@@ -4,10 +4,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The 3-D point of a principal plane's superellipse at angle t (signed
 // powers, so t in [−pi/2, pi/2] covers both quadrants on the + side).

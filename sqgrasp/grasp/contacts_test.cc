@@ -5,10 +5,10 @@
 #include <cmath>
 #include <random>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 int CountKind(const std::vector<ClosingLine>& lines, ClosingKind kind) {
   int n = 0;

@@ -1,20 +1,21 @@
 #include "sqgrasp/grasp/grasp.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/format.h"
+#include "sqgrasp/common/parallel.h"
+#include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/geometry/raycast.h"
 #include "sqgrasp/geometry/sampling.h"
-#include "sqgrasp/grasp/internal/parallel.h"
 
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // The collision grid: cells of this size, coarsened so that there are at most
 // kMaxCells of them.
 constexpr double kCellM = 0.02;
@@ -25,15 +26,10 @@ constexpr int kMaxModelSamples = 100'000;
 // the grid's float coordinates and cell indices).
 constexpr double kMaxCoordinateM = 1e4;
 
-std::string Num(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
   if (!ok) {
-    throw std::invalid_argument("GraspOptions: " + field + " is " + Num(value) + "; " + rule + ".");
+    throw std::invalid_argument("GraspOptions: " + field + " is " + FormatNumber(value) + "; " +
+                                rule + ".");
   }
 }
 
@@ -47,11 +43,12 @@ void CheckGripperReach(const GripperSpec& gripper, const GraspOptions& options) 
   if (reach < options.min_insertion_m ||
       gripper.finger_depth_m - options.palm_clearance_m < options.min_pad_overlap_m) {
     throw std::invalid_argument(
-        "gripper '" + gripper.name + "': its fingers reach only " + Num(reach) +
-        " m past the TCP (" + Num(gripper.finger_depth_m - options.palm_clearance_m) +
-        " m of pad) with the palm clearance " + Num(options.palm_clearance_m) +
-        " m, less than min_insertion_m " + Num(options.min_insertion_m) + " or min_pad_overlap_m " +
-        Num(options.min_pad_overlap_m) + "; check finger_depth_m and tcp_from_fingertip_m.");
+        "gripper '" + gripper.name + "': its fingers reach only " + FormatNumber(reach) +
+        " m past the TCP (" + FormatNumber(gripper.finger_depth_m - options.palm_clearance_m) +
+        " m of pad) with the palm clearance " + FormatNumber(options.palm_clearance_m) +
+        " m, less than min_insertion_m " + FormatNumber(options.min_insertion_m) +
+        " or min_pad_overlap_m " + FormatNumber(options.min_pad_overlap_m) +
+        "; check finger_depth_m and tcp_from_fingertip_m.");
   }
 }
 
@@ -82,7 +79,7 @@ void GraspOptions::Validate() const {
           "it must be in [0, 0.5] m");
   Require(finite_in(min_pad_overlap_m, 0.0, 0.5), "min_pad_overlap_m", min_pad_overlap_m,
           "it must be in [0, 0.5] m");
-  Require(finite_in(level_lines_within_rad, 0.0, 1.5707963267948966), "level_lines_within_rad",
+  Require(finite_in(level_lines_within_rad, 0.0, kHalfPi), "level_lines_within_rad",
           level_lines_within_rad, "it must be in [0, pi/2] rad");
   Require(finite_in(fingertip_contact_margin_m, 0.0, 0.5), "fingertip_contact_margin_m",
           fingertip_contact_margin_m, "it must be in [0, 0.5] m");
@@ -127,7 +124,8 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
     : objects_(std::move(objects)), table_(table), sensor_origin_W_(sensor_origin_W) {
   if (!(model_sample_spacing_m >= 1e-3 && model_sample_spacing_m <= 0.05)) {
     throw std::invalid_argument("CollisionWorld: model_sample_spacing_m is " +
-                                Num(model_sample_spacing_m) + "; it must be in [0.001, 0.05] m.");
+                                FormatNumber(model_sample_spacing_m) +
+                                "; it must be in [0.001, 0.05] m.");
   }
   if (!sensor_origin_W.allFinite()) {
     throw std::invalid_argument("CollisionWorld: the sensor origin is not finite.");
@@ -154,7 +152,7 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
   // Surface samples of every model, in parallel; the spacing doubles until
   // the count is bounded (models of a metre or more).
   std::vector<std::vector<Eigen::Vector3d>> samples(objects_.size());
-  internal::ForEachObject(objects_.size(), num_threads, [&](std::size_t k) {
+  ParallelForEach(objects_.size(), num_threads, [&](std::size_t k) {
     for (double spacing = model_sample_spacing_m;; spacing *= 2.0) {
       try {
         samples[k] = SampleEqualDistance(objects_[k], spacing, kMaxModelSamples);
@@ -276,7 +274,7 @@ bool CollisionWorld::BoxCornerInsideModel(const Eigen::Isometry3d& X_WB,
 
 ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
                               const GripperSpec& gripper, const GraspOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   options.Validate();
   gripper.Validate();
   if (object_index < 0 || object_index >= static_cast<int>(world.objects().size())) {
@@ -581,8 +579,7 @@ ObjectGrasps PlanObjectGrasps(const CollisionWorld& world, int object_index,
     }
     result.no_grasp_reason = reason.str();
   }
-  result.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  result.time_ms = stopwatch.ElapsedMs();
   return result;
 }
 

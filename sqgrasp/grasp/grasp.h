@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"
 #include "sqgrasp/grasp/contacts.h"
@@ -62,15 +63,15 @@ struct GraspOptions {
   /// Closing lines within this angle of the table plane (but not in it) are
   /// also tried levelled (contacts where the level line meets the model,
   /// subject to the friction test); 0 disables it. Radians.
-  double level_lines_within_rad = 0.4363323129985824;  // 25°
+  double level_lines_within_rad = DegreesToRadians(25.0);
   /// Tilt samples ±λ about the closing line (thesis 5.4.2), from the base
   /// approach (the one closest to the preferred direction), radians.
-  double tilt_range_rad = 1.5707963267948966;
+  double tilt_range_rad = kHalfPi;
   double tilt_step_rad = 0.2617993877991494;
   /// Approaches farther than this from the preferred direction (straight
   /// down onto the table by default) are not generated; at most pi/2, so an
   /// approach never comes from below the table.
-  double max_approach_angle_rad = 1.5707963267948966;
+  double max_approach_angle_rad = kHalfPi;
   /// The pre-grasp is this far back along the approach; the gripper's
   /// bodies are checked over the whole straight path from it to the grasp.
   double pregrasp_distance_m = 0.05;

@@ -6,8 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/sampling.h"
-#include "sqgrasp/grasp/internal/grasp_checks_test.h"
+#include "sqgrasp/testing/grasp_checks.h"
 
 namespace sqgrasp {
 namespace {
@@ -15,7 +16,6 @@ namespace {
 using Eigen::Vector3d;
 using ::testing::HasSubstr;
 
-constexpr double kPi = 3.14159265358979323846;
 const Plane kTable(Vector3d::UnitZ(), 0.0);
 const Vector3d kCamera(-0.6, 0.0, 0.5);
 
@@ -67,7 +67,7 @@ TEST(PlanObjectGrasps, EveryGraspMeetsTheInvariantsOnRandomClutter) {
       objects_with_grasps += !result.grasps.empty();
       for (std::size_t g = 0; g < result.grasps.size(); ++g) {
         const Grasp& grasp = result.grasps[g];
-        EXPECT_TRUE(internal::GraspMeetsInvariants(grasp, objects[k], kTable, gripper, options));
+        EXPECT_TRUE(test::GraspMeetsInvariants(grasp, objects[k], kTable, gripper, options));
         if (g > 0) {
           EXPECT_LE(grasp.score, result.grasps[g - 1].score);
         }
@@ -119,7 +119,7 @@ TEST(PlanObjectGrasps, SphereAdmitsEveryApproachExceptFromBelow) {
   for (const Grasp& grasp : result.grasps) {
     EXPECT_LE(grasp.approach_W().z(), 1e-9);
     EXPECT_TRUE(
-        internal::GraspMeetsInvariants(grasp, ball, low_table, GripperPreset("franka"), options));
+        test::GraspMeetsInvariants(grasp, ball, low_table, GripperPreset("franka"), options));
   }
   // Every approach direction from straight down to horizontal, all around,
   // has a grasp within 12° (the sampling steps are 15°).
@@ -246,8 +246,7 @@ TEST(PlanObjectGrasps, LowBoxIsGraspedFromAbove) {
   ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
   EXPECT_LT(std::acos(-result.grasps.front().approach_W().z()), 1e-6);
   for (const Grasp& grasp : result.grasps) {
-    EXPECT_TRUE(
-        internal::GraspMeetsInvariants(grasp, low, kTable, GripperPreset("franka"), options));
+    EXPECT_TRUE(test::GraspMeetsInvariants(grasp, low, kTable, GripperPreset("franka"), options));
   }
   // A 6 mm high chip is too flat for the Franka fingers, whose tips stay
   // 5 mm above the table: the reason says so.
@@ -278,7 +277,7 @@ TEST(PlanObjectGrasps, ObjectsLowerThanTheFingertipClearanceCloseAheadOfTheTcp) 
     // The TCP stands above the object while the line runs through it.
     EXPECT_GT(best.X_WG.translation().z(), 2.0 * sq.semi_axes().minCoeff());
     for (const Grasp& grasp : result.grasps) {
-      EXPECT_TRUE(internal::GraspMeetsInvariants(grasp, sq, kTable, gripper, options));
+      EXPECT_TRUE(test::GraspMeetsInvariants(grasp, sq, kTable, gripper, options));
     }
   }
   // Without the offset (a line at most 1 cm − 1 cm = 0 ahead of the TCP)
@@ -310,7 +309,7 @@ TEST(PlanObjectGrasps, SlightlyTiltedLinesOfALyingObjectAreAlsoTriedLevel) {
   const ObjectGrasps with = PlanObjectGrasps(World({lying}), 0, gripper, levelled);
   ASSERT_FALSE(with.grasps.empty()) << with.no_grasp_reason;
   for (const Grasp& grasp : with.grasps) {
-    EXPECT_TRUE(internal::GraspMeetsInvariants(grasp, lying, kTable, gripper, levelled));
+    EXPECT_TRUE(test::GraspMeetsInvariants(grasp, lying, kTable, gripper, levelled));
   }
   const Grasp& best = with.grasps.front();
   EXPECT_LT(std::abs(best.closing_W().z()), 1e-9);  // a level closing line

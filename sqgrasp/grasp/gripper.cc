@@ -8,22 +8,17 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/format.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-std::string Str(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 void CheckLength(const std::string& gripper, const char* field, double value, bool allow_zero) {
   const bool ok = std::isfinite(value) && (allow_zero ? value >= 0.0 : value > 0.0) && value < 2.0;
   if (!ok) {
-    throw std::invalid_argument("GripperSpec '" + gripper + "': " + field + " is " + Str(value) +
-                                "; it must be a finite length in metres, " +
+    throw std::invalid_argument("GripperSpec '" + gripper + "': " + field + " is " +
+                                FormatNumber(value) + "; it must be a finite length in metres, " +
                                 (allow_zero ? "at least 0" : "greater than 0") + " and below 2 m.");
   }
 }
@@ -70,8 +65,9 @@ void GripperSpec::Validate() const {
   CheckLength(n, "max_opening_m", max_opening_m, false);
   CheckLength(n, "min_opening_m", min_opening_m, true);
   if (min_opening_m >= max_opening_m) {
-    throw std::invalid_argument("GripperSpec '" + n + "': min_opening_m " + Str(min_opening_m) +
-                                " is not below max_opening_m " + Str(max_opening_m) + ".");
+    throw std::invalid_argument("GripperSpec '" + n + "': min_opening_m " +
+                                FormatNumber(min_opening_m) + " is not below max_opening_m " +
+                                FormatNumber(max_opening_m) + ".");
   }
   CheckLength(n, "finger_depth_m", finger_depth_m, false);
   CheckLength(n, "finger_width_m", finger_width_m, false);
@@ -82,8 +78,8 @@ void GripperSpec::Validate() const {
   CheckLength(n, "tcp_from_fingertip_m", tcp_from_fingertip_m, true);
   if (tcp_from_fingertip_m >= finger_depth_m) {
     throw std::invalid_argument("GripperSpec '" + n + "': tcp_from_fingertip_m " +
-                                Str(tcp_from_fingertip_m) + " is not below finger_depth_m " +
-                                Str(finger_depth_m) +
+                                FormatNumber(tcp_from_fingertip_m) +
+                                " is not below finger_depth_m " + FormatNumber(finger_depth_m) +
                                 "; the TCP must lie between the fingertips and the palm.");
   }
   const Eigen::Matrix3d R = X_FG.linear();

@@ -5,7 +5,8 @@
 
 #include <string>
 
-#include "sqgrasp/perception/internal/scratch_dir_test.h"
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/testing/scratch_dir.h"
 
 namespace sqgrasp {
 namespace {
@@ -100,7 +101,7 @@ TEST(ParseGripperYaml, BadDescriptionsNameTheKeyAndTheRule) {
               HasSubstr("'finger_depth_m' appears twice"));
 }
 
-class LoadGripperTest : public internal::ScratchDirTest {};
+class LoadGripperTest : public test::ScratchDirTest {};
 
 TEST_F(LoadGripperTest, ReadsPresetsAndFiles) {
   EXPECT_EQ(LoadGripper("pr2").name, "pr2");

@@ -1,7 +1,6 @@
 # PCL stays private: the public header speaks Eigen only.
 sqgrasp_module(perception
   SOURCES cloud_io.cc depth_io.cc segmentation.cc segmentation_score.cc
-          internal/atomic_file.cc
   DEPS sqgrasp::geometry Eigen3::Eigen
   PRIVATE_DEPS pcl_io pcl_common PNG::PNG yaml-cpp)
 target_include_directories(sqgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -19,8 +19,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "sqgrasp/common/atomic_file.h"
 #include "sqgrasp/perception/depth_io.h"
-#include "sqgrasp/perception/internal/atomic_file.h"
 #include "sqgrasp/perception/internal/io_util.h"
 
 namespace sqgrasp {
@@ -931,7 +931,7 @@ void WriteLabelledCloud(const std::string& input_path,
                     std::uint64_t{raw.blob.width} * raw.blob.height);
     bytes = EncodeCloud(input_path, raw, labels_per_file_point);
   }
-  internal::WriteFileAtomically("WriteLabelledCloud()", output_path, bytes);
+  WriteFileAtomically("WriteLabelledCloud()", output_path, bytes);
 }
 
 }  // namespace sqgrasp

@@ -24,7 +24,7 @@
 #include <utility>
 #include <vector>
 
-#include "sqgrasp/perception/internal/scratch_dir_test.h"
+#include "sqgrasp/testing/scratch_dir.h"
 
 namespace sqgrasp {
 namespace {
@@ -35,7 +35,7 @@ using ::testing::HasSubstr;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // Each test gets its own empty directory, removed afterwards.
-class CloudIoTest : public internal::ScratchDirTest {};
+class CloudIoTest : public test::ScratchDirTest {};
 
 // Appends a one-element field to a hand-built cloud.
 void AddField(pcl::PCLPointCloud2* blob, const std::string& name, std::uint32_t offset,
@@ -412,8 +412,8 @@ TEST(CloudIoSeedTest, FuzzSeedsAreValidClouds) {
   // fuzz/seeds/cloud_reader/ starts the fuzzer from every reader path only while each
   // seed is accepted.
   int num_seeds = 0;
-  for (const auto& entry :
-       fs::directory_iterator(std::string(SQGRASP_SOURCE_DIR) + "/sqgrasp/fuzz/seeds/cloud_reader")) {
+  for (const auto& entry : fs::directory_iterator(std::string(SQGRASP_SOURCE_DIR) +
+                                                  "/sqgrasp/fuzz/seeds/cloud_reader")) {
     SCOPED_TRACE(entry.path().string());
     EXPECT_NO_THROW(ReadPointCloud(entry.path().string()));
     ++num_seeds;

@@ -224,12 +224,12 @@ std::vector<std::uint16_t> ReadPng(const std::string& path, const DepthIntrinsic
              " PNG; a depth image must be 16-bit grayscale (depth in units of depth_scale "
              "metres): save the depth map as a 16-bit grayscale PNG.");
   }
-  if (width != static_cast<png_uint_32>(intrinsics.width) ||
-      height != static_cast<png_uint_32>(intrinsics.height)) {
+  if (width != static_cast<png_uint_32>(intrinsics.camera.width) ||
+      height != static_cast<png_uint_32>(intrinsics.camera.height)) {
     Fail("ReadDepthImage", path,
          "is " + std::to_string(width) + " x " + std::to_string(height) +
-             " pixels but its intrinsics say " + std::to_string(intrinsics.width) + " x " +
-             std::to_string(intrinsics.height) +
+             " pixels but its intrinsics say " + std::to_string(intrinsics.camera.width) + " x " +
+             std::to_string(intrinsics.camera.height) +
              "; pass the intrinsics of this camera (or of this resolution).");
   }
 
@@ -272,17 +272,17 @@ DepthIntrinsics ReadDepthIntrinsics(const std::string& yaml_path) {
   }
 
   DepthIntrinsics intrinsics;
-  intrinsics.width = ReadSize(yaml_path, root, "width");
-  intrinsics.height = ReadSize(yaml_path, root, "height");
-  if (std::int64_t{intrinsics.width} * intrinsics.height > kMaxPixels) {
+  intrinsics.camera.width = ReadSize(yaml_path, root, "width");
+  intrinsics.camera.height = ReadSize(yaml_path, root, "height");
+  if (std::int64_t{intrinsics.camera.width} * intrinsics.camera.height > kMaxPixels) {
     Fail("ReadDepthIntrinsics", yaml_path,
-         "declares " + std::to_string(intrinsics.width) + " x " +
-             std::to_string(intrinsics.height) + " pixels, more than the 2^26 supported.");
+         "declares " + std::to_string(intrinsics.camera.width) + " x " +
+             std::to_string(intrinsics.camera.height) + " pixels, more than the 2^26 supported.");
   }
-  intrinsics.fx = ReadNumber(yaml_path, root, "fx");
-  intrinsics.fy = ReadNumber(yaml_path, root, "fy");
-  intrinsics.cx = ReadNumber(yaml_path, root, "cx");
-  intrinsics.cy = ReadNumber(yaml_path, root, "cy");
+  intrinsics.camera.fx = ReadNumber(yaml_path, root, "fx");
+  intrinsics.camera.fy = ReadNumber(yaml_path, root, "fy");
+  intrinsics.camera.cx = ReadNumber(yaml_path, root, "cx");
+  intrinsics.camera.cy = ReadNumber(yaml_path, root, "cy");
   intrinsics.depth_scale = ReadNumber(yaml_path, root, "depth_scale");
   const auto check_positive = [&yaml_path](const char* key, double value, const char* fix) {
     if (!(value > 0.0)) {
@@ -291,8 +291,8 @@ DepthIntrinsics ReadDepthIntrinsics(const std::string& yaml_path) {
       Fail("ReadDepthIntrinsics", yaml_path, problem.str());
     }
   };
-  check_positive("fx", intrinsics.fx, "the focal length in pixels");
-  check_positive("fy", intrinsics.fy, "the focal length in pixels");
+  check_positive("fx", intrinsics.camera.fx, "the focal length in pixels");
+  check_positive("fy", intrinsics.camera.fy, "the focal length in pixels");
   check_positive("depth_scale", intrinsics.depth_scale,
                  "metres per depth unit, 0.001 for millimetre PNGs");
   return intrinsics;
@@ -303,18 +303,18 @@ LoadedCloud ReadDepthImage(const std::string& png_path, const std::string& intri
   const std::vector<std::uint16_t> depth = ReadPng(png_path, intrinsics);
 
   LoadedCloud cloud;
-  cloud.width = intrinsics.width;
-  cloud.height = intrinsics.height;
-  cloud.num_file_points = intrinsics.width * intrinsics.height;
+  cloud.width = intrinsics.camera.width;
+  cloud.height = intrinsics.camera.height;
+  cloud.num_file_points = intrinsics.camera.width * intrinsics.camera.height;
   Eigen::Vector3d min_corner = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d max_corner = -min_corner;
-  for (int v = 0; v < intrinsics.height; ++v) {
-    for (int u = 0; u < intrinsics.width; ++u) {
-      const int index = v * intrinsics.width + u;
+  for (int v = 0; v < intrinsics.camera.height; ++v) {
+    for (int u = 0; u < intrinsics.camera.width; ++u) {
+      const int index = v * intrinsics.camera.width + u;
       if (depth[index] == 0) continue;
       const double z = depth[index] * intrinsics.depth_scale;
-      const Eigen::Vector3d p_C((u - intrinsics.cx) * z / intrinsics.fx,
-                                (v - intrinsics.cy) * z / intrinsics.fy, z);
+      const Eigen::Vector3d p_C((u - intrinsics.camera.cx) * z / intrinsics.camera.fx,
+                                (v - intrinsics.camera.cy) * z / intrinsics.camera.fy, z);
       cloud.points.push_back(p_C);
       cloud.source_indices.push_back(index);
       min_corner = min_corner.cwiseMin(p_C);

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "sqgrasp/common/pinhole_camera.h"
 #include "sqgrasp/perception/cloud_io.h"
 
 namespace sqgrasp {
@@ -9,14 +10,8 @@ namespace sqgrasp {
 /// Pinhole intrinsics of a depth image, read from a flat YAML map with the
 /// keys width, height, fx, fy, cx, cy, depth_scale.
 struct DepthIntrinsics {
-  /// Image size in pixels.
-  int width = 0;
-  int height = 0;
-  /// Focal lengths and principal point in pixels.
-  double fx = 0.0;
-  double fy = 0.0;
-  double cx = 0.0;
-  double cy = 0.0;
+  /// Image size, focal lengths and principal point, pixels.
+  PinholeCamera camera;
   /// Metres per depth unit (0.001 for millimetre PNGs, DESIGN.md §2).
   double depth_scale = 0.0;
 };

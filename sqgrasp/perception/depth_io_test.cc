@@ -19,13 +19,13 @@
 #include <vector>
 
 #include "sqgrasp/perception/cloud_io.h"
-#include "sqgrasp/perception/internal/png_test_writer.h"
-#include "sqgrasp/perception/internal/scratch_dir_test.h"
+#include "sqgrasp/testing/png_writer.h"
+#include "sqgrasp/testing/scratch_dir.h"
 
 namespace sqgrasp {
 namespace {
 
-using internal::WritePng;
+using test::WritePng;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -46,7 +46,7 @@ const std::vector<int>& SampleDepth() {
   return depth;
 }
 
-class DepthIoTest : public internal::ScratchDirTest {
+class DepthIoTest : public test::ScratchDirTest {
  protected:
   // The sample image and its intrinsics; sets png_ and yaml_.
   void WriteSample() {

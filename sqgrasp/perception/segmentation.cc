@@ -2,20 +2,21 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/geometry/polygon.h"
 #include "sqgrasp/geometry/principal_axes.h"
 
 namespace sqgrasp {
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kDegToRad = kPi / 180.0;
 
 // Cell coordinates packed into 63 bits, 21 per axis (±2^20 cells: ±5 km at 5 mm).
 std::uint64_t PackCell(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
@@ -532,7 +533,7 @@ void SegmentationOptions::Validate() const {
 Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
                           const Eigen::Vector3d& sensor_origin,
                           const SegmentationOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   options.Validate();
   // Cell coordinates must fit PackCell's 21 bits per axis at the finest cell.
   const double finest_cell = std::min({options.voxel_size_m, options.table_patch_gap_m,
@@ -555,8 +556,7 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
   Segmentation result;
   result.labels.assign(points.size(), kBackgroundLabel);
   auto finish = [&]() {
-    result.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    result.time_ms = stopwatch.ElapsedMs();
     return result;
   };
 

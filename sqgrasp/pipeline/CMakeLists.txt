@@ -1,7 +1,6 @@
 sqgrasp_module(pipeline
   SOURCES scene.cc planner.cc
-  DEPS sqgrasp::perception sqgrasp::fitting sqgrasp::grasp
-  PRIVATE_DEPS TBB::tbb)
+  DEPS sqgrasp::perception sqgrasp::fitting sqgrasp::grasp)
 
 sqgrasp_test(pipeline_test
   SOURCES scene_test.cc planner_test.cc

@@ -1,30 +1,19 @@
 #include "sqgrasp/pipeline/planner.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
-#include "sqgrasp/grasp/internal/parallel.h"
+#include "sqgrasp/common/format.h"
+#include "sqgrasp/common/parallel.h"
+#include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/pipeline/internal/silhouette.h"
 
 namespace sqgrasp {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double MillisecondsBetween(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-std::string Num(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 // Obstacle points: one centroid per occupied voxel of every non-table input
 // point above the table and near the objects.
@@ -79,8 +68,8 @@ void PlannerOptions::Validate() const {
   grasp.Validate();
   CheckGripperReach(gripper, grasp);
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("PlannerOptions: " + field + " is " + Num(value) + "; " + rule +
-                                ".");
+    throw std::invalid_argument("PlannerOptions: " + field + " is " + FormatNumber(value) + "; " +
+                                rule + ".");
   };
   if (top_per_object < 0) fail("top_per_object", top_per_object, "it must be >= 0 (0: all)");
   if (!(obstacle_voxel_m >= 1e-3 && obstacle_voxel_m <= 0.05)) {
@@ -141,10 +130,10 @@ Planner::Planner(PlannerOptions options) : options_(std::move(options)) { option
 
 PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
                          const Eigen::Vector3d& sensor_origin) const {
-  const Clock::time_point start = Clock::now();
+  const Stopwatch stopwatch;
   PlanResult result;
   result.scene = FitScene(points, sensor_origin, options_.scene);
-  const Clock::time_point fitted = Clock::now();
+  const Stopwatch::Clock::time_point fitted = Stopwatch::Clock::now();
   const std::vector<SceneObjectFit>& fits = result.scene.objects;
   result.objects.resize(fits.size());
   std::vector<Superquadric> models;
@@ -177,9 +166,9 @@ PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
                                               models[model_of[k]].center_W(), sensor_origin);
         if (outside > options_.max_centre_outside_silhouette_m) {
           result.objects[k].no_grasp_reason =
-              "the model's centre lies " + Num(outside) +
+              "the model's centre lies " + FormatNumber(outside) +
               " m outside the object's silhouette (more than max_centre_outside_silhouette_m " +
-              Num(options_.max_centre_outside_silhouette_m) +
+              FormatNumber(options_.max_centre_outside_silhouette_m) +
               "): the fit does not describe the object (e.g. the concave inside of a cup), so it "
               "is not grasped";
           return;
@@ -198,7 +187,7 @@ PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
       for (Grasp& grasp : grasps.grasps) grasp.object_index = static_cast<int>(k);
       out.grasps = std::move(grasps.grasps);
     };
-    internal::ForEachObject(fits.size(), options_.scene.num_threads, plan_one);
+    ParallelForEach(fits.size(), options_.scene.num_threads, plan_one);
   }
   for (std::size_t k = 0; k < result.objects.size(); ++k) {
     for (std::size_t g = 0; g < result.objects[k].grasps.size(); ++g) {
@@ -211,9 +200,9 @@ PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
                             result.objects[r.object].grasps[r.grasp].score;
                    });
   if (!result.ranking.empty()) result.pick_first = result.ranking.front().object;
-  const Clock::time_point done = Clock::now();
-  result.grasps_ms = MillisecondsBetween(fitted, done);
-  result.total_ms = MillisecondsBetween(start, done);
+  const Stopwatch::Clock::time_point done = Stopwatch::Clock::now();
+  result.grasps_ms = Stopwatch::MillisecondsBetween(fitted, done);
+  result.total_ms = Stopwatch::MillisecondsBetween(stopwatch.start(), done);
   return result;
 }
 

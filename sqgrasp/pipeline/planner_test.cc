@@ -8,19 +8,18 @@
 #include <random>
 #include <sstream>
 
-#include "sqgrasp/grasp/internal/grasp_checks_test.h"
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/pipeline/internal/silhouette.h"
 #include "sqgrasp/synthetic/depth_camera.h"
 #include "sqgrasp/synthetic/view.h"
+#include "sqgrasp/testing/grasp_checks.h"
 
 namespace sqgrasp {
 namespace {
 
 using Eigen::Vector3d;
 using ::testing::HasSubstr;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Every kept grasp meets the invariants on the model it was planned on and
 // the detected table; the ranking is sorted and complete.
@@ -35,8 +34,8 @@ void CheckPlan(const PlanResult& plan, const PlannerOptions& options) {
     EXPECT_EQ(object.grasps.empty(), !object.no_grasp_reason.empty()) << object.no_grasp_reason;
     for (const Grasp& grasp : object.grasps) {
       EXPECT_EQ(grasp.object_index, object.scene_index);
-      EXPECT_TRUE(internal::GraspMeetsInvariants(grasp, fit.fit.superquadric, table,
-                                                 options.gripper, options.grasp));
+      EXPECT_TRUE(test::GraspMeetsInvariants(grasp, fit.fit.superquadric, table, options.gripper,
+                                             options.grasp));
     }
     kept += object.grasps.size();
   }

@@ -1,20 +1,12 @@
 #include "sqgrasp/pipeline/scene.h"
 
-#include <chrono>
 #include <stdexcept>
 
-#include "sqgrasp/grasp/internal/parallel.h"
+#include "sqgrasp/common/parallel.h"
+#include "sqgrasp/common/stopwatch.h"
 
 namespace sqgrasp {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double MillisecondsBetween(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void SceneOptions::Validate() const {
   segmentation.Validate();
@@ -38,10 +30,10 @@ void SceneOptions::Validate() const {
 SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
                      const Eigen::Vector3d& sensor_origin, const SceneOptions& options) {
   options.Validate();
-  const Clock::time_point start = Clock::now();
+  const Stopwatch stopwatch;
   SceneResult result;
   result.segmentation = SegmentScene(points, sensor_origin, options.segmentation);
-  const Clock::time_point segmented = Clock::now();
+  const Stopwatch::Clock::time_point segmented = Stopwatch::Clock::now();
 
   const std::vector<SceneObject>& objects = result.segmentation.objects;
   result.objects.resize(objects.size());
@@ -77,11 +69,11 @@ SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
       out.error = e.what();
     }
   };
-  internal::ForEachObject(objects.size(), options.num_threads, fit_one);
-  const Clock::time_point fitted = Clock::now();
-  result.perception_ms = MillisecondsBetween(start, segmented);
-  result.fitting_ms = MillisecondsBetween(segmented, fitted);
-  result.total_ms = MillisecondsBetween(start, fitted);
+  ParallelForEach(objects.size(), options.num_threads, fit_one);
+  const Stopwatch::Clock::time_point fitted = Stopwatch::Clock::now();
+  result.perception_ms = Stopwatch::MillisecondsBetween(stopwatch.start(), segmented);
+  result.fitting_ms = Stopwatch::MillisecondsBetween(segmented, fitted);
+  result.total_ms = Stopwatch::MillisecondsBetween(stopwatch.start(), fitted);
   return result;
 }
 

@@ -14,8 +14,8 @@
 #include "sqgrasp/geometry/raycast.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/depth_io.h"
-#include "sqgrasp/perception/internal/png_test_writer.h"
 #include "sqgrasp/synthetic/view.h"
+#include "sqgrasp/testing/png_writer.h"
 
 namespace sqgrasp {
 namespace {
@@ -90,7 +90,7 @@ TEST(FitScene, DepthImageOfThreeObjects) {
                                     ("sqgrasp_scene_depth_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string png = (dir / "depth.png").string(), yaml = (dir / "camera.yaml").string();
-  internal::WritePng(png, kWidth, kHeight, depth_mm);
+  test::WritePng(png, kWidth, kHeight, depth_mm);
   std::ofstream(yaml) << "width: 640\nheight: 480\nfx: 540\nfy: 540\ncx: 319.5\ncy: 239.5\n"
                          "depth_scale: 0.001\n";
   const LoadedCloud cloud = ReadDepthImage(png, yaml);

@@ -37,7 +37,7 @@ sqgrasp_module(robot
           robot_model.cc base_placement.cc kinematic_chain.cc kdl_ik.cc
           ${CMAKE_CURRENT_BINARY_DIR}/bundled_robots.cc
   DEPS Eigen3::Eigen sqgrasp::geometry
-  PRIVATE_DEPS TBB::tbb yaml-cpp ${HDF5_C_LIBRARIES} urdfdom::urdfdom_model
+  PRIVATE_DEPS yaml-cpp ${HDF5_C_LIBRARIES} urdfdom::urdfdom_model
                ${orocos_kdl_LIBRARIES})
 target_include_directories(sqgrasp_robot PRIVATE ${HDF5_C_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
 target_compile_definitions(sqgrasp_robot PRIVATE ${HDF5_C_DEFINITIONS})

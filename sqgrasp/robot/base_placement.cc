@@ -1,25 +1,17 @@
 #include "sqgrasp/robot/base_placement.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/format.h"
+#include "sqgrasp/common/parallel.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-std::string Num(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 // Best first: IK count (unverified last), map count, mean RI, grid order.
 bool Better(const BasePlacement& a, std::size_t ia, const BasePlacement& b, std::size_t ib) {
@@ -33,8 +25,8 @@ bool Better(const BasePlacement& a, std::size_t ia, const BasePlacement& b, std:
 
 void BasePlacementOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("BasePlacementOptions: " + field + " is " + Num(value) + "; " +
-                                rule + ".");
+    throw std::invalid_argument("BasePlacementOptions: " + field + " is " + FormatNumber(value) +
+                                "; " + rule + ".");
   };
   if (!std::isfinite(floor_z_m) || std::abs(floor_z_m) > 100.0) {
     fail("floor_z_m", floor_z_m, "it must be a finite height within 100 m");
@@ -98,23 +90,19 @@ std::vector<BasePlacement> RankBasePlacements(const ReachabilityMap& map, const 
   // Map scores of every candidate (cheap: a voxel lookup per task).
   std::vector<int> map_count(num_candidates, 0);
   std::vector<float> mean_ri(num_candidates, 0.0f);
-  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_candidates, 256),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                        for (std::size_t c = range.begin(); c != range.end(); ++c) {
-                          const Eigen::Isometry3d X_BW = base_pose(c).first.inverse();
-                          int count = 0;
-                          double ri = 0.0;
-                          for (const Eigen::Isometry3d& X : X_WT) {
-                            const Eigen::Isometry3d X_BT = X_BW * X;
-                            ri += map.Reachability(X_BT.translation());
-                            count += map.PoseReachable(X_BT);
-                          }
-                          map_count[c] = count;
-                          mean_ri[c] = static_cast<float>(ri / X_WT.size());
-                        }
-                      });
+  ParallelFor(num_candidates, options.num_threads, 256, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t c = begin; c != end; ++c) {
+      const Eigen::Isometry3d X_BW = base_pose(c).first.inverse();
+      int count = 0;
+      double ri = 0.0;
+      for (const Eigen::Isometry3d& X : X_WT) {
+        const Eigen::Isometry3d X_BT = X_BW * X;
+        ri += map.Reachability(X_BT.translation());
+        count += map.PoseReachable(X_BT);
+      }
+      map_count[c] = count;
+      mean_ri[c] = static_cast<float>(ri / X_WT.size());
+    }
   });
 
   // The best by the map, then the exact check of the leading ones.
@@ -132,29 +120,27 @@ std::vector<BasePlacement> RankBasePlacements(const ReachabilityMap& map, const 
 
   std::vector<BasePlacement> placements(keep);
   const std::vector<Plane> no_obstacles;
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, keep, [&](std::size_t r) {
-      const std::size_t c = order[r];
-      BasePlacement& placement = placements[r];
-      std::tie(placement.X_WB, placement.yaw_rad) = base_pose(c);
-      placement.map_reachable = map_count[c];
-      placement.mean_ri = mean_ri[c];
-      const Eigen::Isometry3d X_BW = placement.X_WB.inverse();
-      const bool verify = static_cast<int>(r) < options.verify_candidates;
-      int reached = 0;
-      for (const Eigen::Isometry3d& X : X_WT) {
-        const Eigen::Isometry3d X_BT = X_BW * X;
-        placement.task_ri.push_back(map.Reachability(X_BT.translation()));
-        if (verify) {
-          std::optional<ReachabilityMap::Seed> seed = map.NearestSeed(X_BT);
-          const bool ok = robot.CollisionFreeSolution(X_BT, no_obstacles, seed ? &seed->q : nullptr)
-                              .has_value();
-          placement.task_reached.push_back(ok);
-          reached += ok;
-        }
+  ParallelForEach(keep, options.num_threads, [&](std::size_t r) {
+    const std::size_t c = order[r];
+    BasePlacement& placement = placements[r];
+    std::tie(placement.X_WB, placement.yaw_rad) = base_pose(c);
+    placement.map_reachable = map_count[c];
+    placement.mean_ri = mean_ri[c];
+    const Eigen::Isometry3d X_BW = placement.X_WB.inverse();
+    const bool verify = static_cast<int>(r) < options.verify_candidates;
+    int reached = 0;
+    for (const Eigen::Isometry3d& X : X_WT) {
+      const Eigen::Isometry3d X_BT = X_BW * X;
+      placement.task_ri.push_back(map.Reachability(X_BT.translation()));
+      if (verify) {
+        std::optional<ReachabilityMap::Seed> seed = map.NearestSeed(X_BT);
+        const bool ok =
+            robot.CollisionFreeSolution(X_BT, no_obstacles, seed ? &seed->q : nullptr).has_value();
+        placement.task_reached.push_back(ok);
+        reached += ok;
       }
-      placement.ik_reachable = verify ? reached : -1;
-    });
+    }
+    placement.ik_reachable = verify ? reached : -1;
   });
   std::vector<std::size_t> rank(keep);
   std::iota(rank.begin(), rank.end(), 0);

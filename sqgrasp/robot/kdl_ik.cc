@@ -11,12 +11,12 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/robot/internal/joint_axis_frame.h"
 
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Two solutions closer than this in every joint (revolute angles modulo 2π)
 // are the same one.
 constexpr double kDistinct = 1e-6;

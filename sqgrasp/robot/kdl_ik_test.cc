@@ -8,12 +8,13 @@
 #include <random>
 #include <thread>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
 using ::testing::HasSubstr;
 
-constexpr double kPi = 3.14159265358979323846;
 const std::string kRobots = SQGRASP_ROBOTS_DIR;
 
 KinematicChain Ur5() {

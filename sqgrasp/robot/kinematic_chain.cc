@@ -13,21 +13,15 @@
 #include <utility>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/format.h"
 #include "sqgrasp/robot/internal/joint_axis_frame.h"
 
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 [[noreturn]] void Fail(const std::string& source, const std::string& message) {
   throw std::invalid_argument("KinematicChain::FromUrdf(): " + source + ": " + message);
-}
-
-std::string Number(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
 }
 
 // The <parent> or <child> link of a <joint>, as urdfdom reads it; null when
@@ -207,8 +201,8 @@ KinematicChain KinematicChain::FromUrdf(const std::string& urdf_xml, const std::
       moving.X_PJ = X_PJ;
       const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
       if (!axis.allFinite() || !(axis.norm() > 1e-9)) {
-        Fail(source, where + " has axis (" + Number(axis.x()) + " " + Number(axis.y()) + " " +
-                         Number(axis.z()) +
+        Fail(source, where + " has axis (" + FormatNumber(axis.x()) + " " + FormatNumber(axis.y()) +
+                         " " + FormatNumber(axis.z()) +
                          "), not a direction; give <axis xyz=\"0 0 1\"/> or "
                          "another non-zero vector.");
       }
@@ -222,8 +216,8 @@ KinematicChain KinematicChain::FromUrdf(const std::string& urdf_xml, const std::
         moving.upper = joint->limits->upper;
         if (!std::isfinite(moving.lower) || !std::isfinite(moving.upper) ||
             moving.lower > moving.upper) {
-          Fail(source, where + " has lower limit " + Number(moving.lower) + " and upper limit " +
-                           Number(moving.upper) +
+          Fail(source, where + " has lower limit " + FormatNumber(moving.lower) +
+                           " and upper limit " + FormatNumber(moving.upper) +
                            "; both must be finite and lower <= upper; fix the <limit>.");
         }
       }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/robot/ur_kinematics.h"
 
 namespace sqgrasp {
@@ -15,7 +16,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-constexpr double kPi = 3.14159265358979323846;
 const std::string kRobots = SQGRASP_ROBOTS_DIR;
 
 double PoseError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {

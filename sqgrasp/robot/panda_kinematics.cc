@@ -6,10 +6,12 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/format.h"
+
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Arguments of acos/asin this far beyond ±1 are taken as ±1 (rounding at the
 // workspace boundary, a pose error below 1e-10 m); farther, no solution.
 constexpr double kDomainTolerance = 1e-10;
@@ -35,12 +37,6 @@ Eigen::Isometry3d ModifiedDhLink(double cos_alpha, double sin_alpha, double a, d
       sin_alpha * ct, cos_alpha;
   X.translation() = Eigen::Vector3d(a, -sin_alpha * d, cos_alpha * d);
   return X;
-}
-
-std::string Num(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
 }
 
 bool ClampedAcos(double x, double* out) {
@@ -226,21 +222,21 @@ void PandaParameters::Validate() const {
                                                                   {"d_flange", d_flange}}};
   for (const auto& [field, value] : lengths) {
     if (!std::isfinite(value))
-      fail(std::string(field) + " is " + Num(value) + "; it must be finite.");
+      fail(std::string(field) + " is " + FormatNumber(value) + "; it must be finite.");
   }
   for (int j = 0; j < 7; ++j) {
     if (!(std::isfinite(lower[j]) && std::isfinite(upper[j]) && lower[j] <= upper[j])) {
-      fail("joint " + std::to_string(j + 1) + " has limits [" + Num(lower[j]) + ", " +
-           Num(upper[j]) + "]; they must be finite with lower <= upper.");
+      fail("joint " + std::to_string(j + 1) + " has limits [" + FormatNumber(lower[j]) + ", " +
+           FormatNumber(upper[j]) + "]; they must be finite with lower <= upper.");
     }
   }
   const double length_p = std::hypot(a3, d3), length_q = std::hypot(a4, d5);
   if (!(length_p > 1e-9 && length_q > 1e-9)) {
-    fail("hypot(a3, d3) = " + Num(length_p) + " and hypot(a4, d5) = " + Num(length_q) +
-         "; both elbow links must have a non-zero length.");
+    fail("hypot(a3, d3) = " + FormatNumber(length_p) + " and hypot(a4, d5) = " +
+         FormatNumber(length_q) + "; both elbow links must have a non-zero length.");
   }
   if (!(d5 > length_p + 1e-9)) {
-    fail("d5 = " + Num(d5) + " is not above hypot(a3, d3) = " + Num(length_p) +
+    fail("d5 = " + FormatNumber(d5) + " is not above hypot(a3, d3) = " + FormatNumber(length_p) +
          "; the closed-form IK needs it (the Panda has 0.384 > 0.327).");
   }
   // w(q4) = a4 + a3 cos q4 + d3 sin q4 = a4 + |P| cos(q4 − φP): its extremes
@@ -261,8 +257,9 @@ void PandaParameters::Validate() const {
     }
   }
   if (!(w_min > 1e-6 || w_max < -1e-6)) {
-    fail("a4 + a3 cos q4 + d3 sin q4 takes values in [" + Num(w_min) + ", " + Num(w_max) +
-         "] m over q4's limits [" + Num(lower[3]) + ", " + Num(upper[3]) +
+    fail("a4 + a3 cos q4 + d3 sin q4 takes values in [" + FormatNumber(w_min) + ", " +
+         FormatNumber(w_max) + "] m over q4's limits [" + FormatNumber(lower[3]) + ", " +
+         FormatNumber(upper[3]) +
          "]; it must keep one sign (at least 1e-6 m from 0) for the closed-form IK; narrow q4's "
          "limits.");
   }

@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <vector>
 
-#include "sqgrasp/perception/internal/scratch_dir_test.h"
 #include "sqgrasp/robot/robot_model.h"
+#include "sqgrasp/testing/scratch_dir.h"
 
 namespace sqgrasp {
 namespace {
 
-class ReuleauxHdf5Test : public internal::ScratchDirTest {};
+class ReuleauxHdf5Test : public test::ScratchDirTest {};
 
 std::vector<float> ReadMatrix(hid_t file, const char* name, hsize_t* rows, hsize_t* cols) {
   const hid_t dataset = H5Dopen2(file, name, H5P_DEFAULT);

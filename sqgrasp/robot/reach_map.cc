@@ -1,9 +1,5 @@
 #include "sqgrasp/robot/reach_map.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -13,21 +9,17 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sqgrasp/robot/internal/fnv1a.h"
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/format.h"
+#include "sqgrasp/common/hash.h"
+#include "sqgrasp/common/parallel.h"
 
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr char kMagic[8] = {'S', 'Q', 'G', 'R', 'M', 'A', 'P', '\0'};
 // Version 2: the joint count in the header (any arm, not only six joints).
 constexpr std::uint32_t kFormatVersion = 2;
-
-std::string Num(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 // The grid of a map: cells per axis, and the lower corner on every axis,
 // metres (the cube of half-side radius_m, rounded up to whole voxels).
@@ -101,8 +93,8 @@ class Reader {
 
 void ReachMapOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("ReachMapOptions: " + field + " is " + Num(value) + "; " + rule +
-                                ".");
+    throw std::invalid_argument("ReachMapOptions: " + field + " is " + FormatNumber(value) + "; " +
+                                rule + ".");
   };
   if (!(resolution_m >= 0.005 && resolution_m <= 1.0)) {
     fail("resolution_m", resolution_m, "it must be in [0.005, 1] m");
@@ -302,15 +294,9 @@ ReachabilityMap ReachabilityMap::Build(const Arm& arm, const ReachMapOptions& op
       progress(count, num_voxels);
     }
   };
-  tbb::task_arena arena(options.num_threads > 0 ? options.num_threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_voxels, 16),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                        Eigen::VectorXd q(arm.dof);
-                        for (std::size_t v = range.begin(); v != range.end(); ++v) {
-                          build_voxel(v, &q);
-                        }
-                      });
+  ParallelFor(num_voxels, options.num_threads, 16, [&](std::size_t begin, std::size_t end) {
+    Eigen::VectorXd q(arm.dof);
+    for (std::size_t v = begin; v != end; ++v) build_voxel(v, &q);
   });
   // Merge in voxel order: the same map whatever the scheduling.
   map.ri_.resize(num_voxels);
@@ -344,7 +330,7 @@ std::string ReachabilityMap::Serialize() const {
   PutArray(&out, first_pose_);
   PutArray(&out, pose_index_);
   PutArray(&out, joints_);
-  Put(&out, internal::Fnv1a(out.data(), out.size()));
+  Put(&out, Fnv1a(out.data(), out.size()));
   return out;
 }
 
@@ -395,16 +381,16 @@ ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std
   const int cells = CellsPerAxis(map.options_);
   if (map.n_ != cells || map.min_ != GridMin(map.options_, cells)) {
     bad("corrupt header (a grid of " + std::to_string(map.n_) + " cells per axis from " +
-        Num(map.min_) + " m; radius " + Num(map.options_.radius_m) + " m and resolution " +
-        Num(map.options_.resolution_m) + " m make " + std::to_string(cells) + " from " +
-        Num(GridMin(map.options_, cells)) + " m).");
+        FormatNumber(map.min_) + " m; radius " + FormatNumber(map.options_.radius_m) +
+        " m and resolution " + FormatNumber(map.options_.resolution_m) + " m make " +
+        std::to_string(cells) + " from " + FormatNumber(GridMin(map.options_, cells)) + " m).");
   }
   if (num_voxels != static_cast<std::uint64_t>(map.n_) * map.n_ * map.n_ ||
       num_poses > num_voxels * static_cast<std::uint64_t>(map.options_.poses_per_sphere())) {
     bad("corrupt header (grid of " + std::to_string(map.n_) + " per axis, " +
         std::to_string(num_voxels) + " voxels, " + std::to_string(num_poses) + " poses).");
   }
-  if (internal::Fnv1a(bytes.data(), body) != [&] {
+  if (Fnv1a(bytes.data(), body) != [&] {
         std::uint64_t stored;
         std::memcpy(&stored, bytes.data() + body, sizeof(stored));
         return stored;

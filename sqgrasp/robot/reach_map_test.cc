@@ -9,16 +9,15 @@
 #include <limits>
 #include <random>
 
-#include "sqgrasp/robot/internal/reach_checks_test.h"
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/robot/robot_model.h"
 #include "sqgrasp/robot/ur_kinematics.h"
+#include "sqgrasp/testing/reach_checks.h"
 
 namespace sqgrasp {
 namespace {
 
 using ::testing::HasSubstr;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A coarse UR5 map (0.2 m voxels): 1,000 spheres, quick to build.
 ReachMapOptions CoarseOptions() {
@@ -163,7 +162,7 @@ TEST(ReachabilityMap, PosesOfRandomConfigurationsLandInReachableVoxels) {
       ++landed;
       continue;
     }
-    EXPECT_GT(internal::MaxReachabilityAround(map, target), 0.0)
+    EXPECT_GT(test::MaxReachabilityAround(map, target), 0.0)
         << "an unreachable voxel inside the workspace at " << target.transpose();
   }
   EXPECT_GT(total, 4000);

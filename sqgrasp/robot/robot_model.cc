@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/format.h"
 #include "sqgrasp/robot/internal/bundled_robots.h"
 #include "sqgrasp/robot/kdl_ik.h"
 #include "sqgrasp/robot/panda_kinematics.h"
@@ -29,12 +30,6 @@ namespace {
 // The allowed-collision matrix tests every candidate pair in each of 2,000
 // configurations: at most kMaxCapsules capsules keep that well under a second.
 constexpr std::size_t kMaxCapsules = 64;
-
-std::string Num(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 // Strict YAML reading: every message names the source and the key.
 class YamlReader {
@@ -88,7 +83,7 @@ class YamlReader {
   int Integer(const YAML::Node& node, const std::string& key, int lo, int hi) const {
     const double value = Number(node, key);
     if (value != std::floor(value) || value < lo || value > hi) {
-      Fail("'" + key + "' is " + Num(value) + "; it must be a whole number in [" +
+      Fail("'" + key + "' is " + FormatNumber(value) + "; it must be a whole number in [" +
            std::to_string(lo) + ", " + std::to_string(hi) + "].");
     }
     return static_cast<int>(value);
@@ -301,7 +296,7 @@ RobotModel RobotModel::FromYaml(const std::string& yaml, const std::string& sour
       if (!(error < 1e-9)) {
         in.Fail("the closed-form IK of solver " + kind + " disagrees with the URDF chain " +
                 root["base_link"].Scalar() + " → " + root["tip_link"].Scalar() + " by " +
-                Num(error) +
+                FormatNumber(error) +
                 " (pose matrix entry); fix the parameters, the links, or use ik.solver: kdl.");
       }
     }
@@ -331,7 +326,7 @@ RobotModel RobotModel::FromYaml(const std::string& yaml, const std::string& sour
     if (collision["margin_m"]) {
       robot.margin_m_ = in.Number(collision["margin_m"], "collision.margin_m");
       if (robot.margin_m_ < 0.0 || robot.margin_m_ > 0.2) {
-        in.Fail("'collision.margin_m' is " + Num(robot.margin_m_) + "; use 0-0.2 m.");
+        in.Fail("'collision.margin_m' is " + FormatNumber(robot.margin_m_) + "; use 0-0.2 m.");
       }
     }
     if (const YAML::Node floor = collision["floor_z_m"]; floor && !floor.IsNull()) {
@@ -361,7 +356,7 @@ RobotModel RobotModel::FromYaml(const std::string& yaml, const std::string& sour
       capsule.capsule.b = in.Triple(c["b"], key + ".b");
       capsule.capsule.radius = in.Number(c["radius"], key + ".radius");
       if (!(capsule.capsule.radius > 0.0 && capsule.capsule.radius < 1.0)) {
-        in.Fail("'" + key + ".radius' is " + Num(capsule.capsule.radius) +
+        in.Fail("'" + key + ".radius' is " + FormatNumber(capsule.capsule.radius) +
                 "; it must be in (0, 1) m.");
       }
       robot.capsules_.push_back(capsule);

@@ -7,16 +7,15 @@
 #include <fstream>
 #include <random>
 
-#include "sqgrasp/robot/internal/reach_checks_test.h"
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/robot/panda_kinematics.h"
 #include "sqgrasp/robot/ur_kinematics.h"
+#include "sqgrasp/testing/reach_checks.h"
 
 namespace sqgrasp {
 namespace {
 
 using ::testing::HasSubstr;
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::VectorXd RandomInLimits(const RobotModel& robot, std::mt19937_64* rng) {
   Eigen::VectorXd q(robot.dof());
@@ -319,7 +318,7 @@ void CheckSoundness(const RobotModel& robot, const ReachMapOptions& options, int
       ++landed;
       continue;
     }
-    EXPECT_GT(internal::MaxReachabilityAround(map, target), 0.0) << target.transpose();
+    EXPECT_GT(test::MaxReachabilityAround(map, target), 0.0) << target.transpose();
   }
   EXPECT_GE(landed, floor_share * total) << robot.name() << ": " << landed << " of " << total;
   std::printf("[ soundness ] %s: %d of %d collision-free configurations in RI > 0 voxels\n",

@@ -4,10 +4,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Arguments of acos/asin this far beyond ±1 are taken as ±1 (rounding at
 // the workspace boundary); farther, the branch has no solution.
 constexpr double kDomainTolerance = 1e-10;

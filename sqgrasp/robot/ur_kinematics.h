@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 
 /// Joint angles of a six-axis arm, radians.
@@ -23,8 +25,8 @@ struct UrParameters {
   double d5 = 0.0;
   double d6 = 0.0;
   /// Joint limits, radians (UR arms: ±2π on every joint).
-  JointVector6 lower = JointVector6::Constant(-2.0 * 3.14159265358979323846);
-  JointVector6 upper = JointVector6::Constant(2.0 * 3.14159265358979323846);
+  JointVector6 lower = JointVector6::Constant(-2.0 * kPi);
+  JointVector6 upper = JointVector6::Constant(2.0 * kPi);
 
   /// @throws std::invalid_argument for non-finite values, a2 or a3 of zero
   /// length, d4 or d6 zero, or lower > upper.

@@ -1,7 +1,6 @@
 #include "sqgrasp/sim/clutter_removal.h"
 
 #include <Eigen/Eigenvalues>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,42 +12,28 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/format.h"
+#include "sqgrasp/common/hash.h"
+#include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
-#include "sqgrasp/sim/internal/split_mix.h"
 
 namespace sqgrasp::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
-std::string Num(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
 
 // The view's valid points in the camera frame.
 std::vector<Eigen::Vector3d> ViewPoints(const DepthView& view) {
   std::vector<Eigen::Vector3d> points;
   points.reserve(view.depth_m.size());
-  for (int v = 0; v < view.camera.height; ++v) {
-    for (int u = 0; u < view.camera.width; ++u) {
+  for (int v = 0; v < view.camera.intrinsics.height; ++v) {
+    for (int u = 0; u < view.camera.intrinsics.width; ++u) {
       const Eigen::Vector3f p = view.PointAt(u, v);
       if (p.allFinite()) points.push_back(p.cast<double>());
     }
   }
   return points;
 }
-
-// Independent seeds for rounds and views from one seed.
-using internal::MixSeed;
 
 std::string PoseWords(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.linear());
@@ -166,8 +151,8 @@ SimPlanner ExternalPlanner(const std::string& command, const std::string& work_d
 
 void ClutterOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("ClutterOptions: " + field + " is " + Num(value) + "; " + rule +
-                                ".");
+    throw std::invalid_argument("ClutterOptions: " + field + " is " + FormatNumber(value, 17) +
+                                "; " + rule + ".");
   };
   if (rounds < 1 || rounds > 100000) fail("rounds", rounds, "use 1-100000");
   if (objects_per_round < 1 || objects_per_round > 20) {
@@ -269,9 +254,9 @@ std::vector<RoundRecord> RunClutterRemoval(const std::vector<ObjectType>& object
         WriteViewPcd(view, input.pcd_path);
         std::ofstream(stem + ".json") << "{\"camera_pose\": \"" << PoseWords(X_WC) << "\"}\n";
       }
-      const auto start = std::chrono::steady_clock::now();
+      const Stopwatch stopwatch;
       const std::vector<GraspProposal> proposals = planner(input);
-      const double planning_ms = MillisecondsSince(start);
+      const double planning_ms = stopwatch.ElapsedMs();
       if (proposals.empty()) {
         round.end_reason = "no_grasp";
         round.planning_ms_no_grasp = planning_ms;

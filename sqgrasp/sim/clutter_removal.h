@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/sim/depth_renderer.h"
 #include "sqgrasp/sim/object_set.h"
 #include "sqgrasp/sim/physics.h"
@@ -63,7 +64,7 @@ struct ClutterOptions {
   /// The camera: `camera_distance_m` from the workspace centre, at
   /// `camera_elevation_rad` above the table, azimuth drawn per view.
   double camera_distance_m = 0.6;
-  double camera_elevation_rad = 1.0471975511965976;  // 60°, GIGA's θ = π/6 from vertical
+  double camera_elevation_rad = DegreesToRadians(60.0);  // GIGA's θ = π/6 from vertical
   /// Where views are written as PCD (+ camera pose JSON); empty: not kept.
   std::string views_dir;
   /// @throws std::invalid_argument naming the first bad field.

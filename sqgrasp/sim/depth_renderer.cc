@@ -14,31 +14,25 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "sqgrasp/perception/internal/atomic_file.h"
-#include "sqgrasp/sim/internal/split_mix.h"
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/atomic_file.h"
+#include "sqgrasp/common/format.h"
+#include "sqgrasp/common/option_checks.h"
+#include "sqgrasp/common/hash.h"
 
 namespace sqgrasp::sim {
 namespace {
 
-constexpr double kHalfPi = 1.57079632679489661923;
 constexpr int kMaxImageSide = 8192;
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
 [[noreturn]] void Fail(const std::string& message) { throw std::invalid_argument(message); }
-
-std::string Str(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 bool IsRigid(const Eigen::Isometry3d& X) {
   const Eigen::Matrix3d R = X.linear();
   return X.matrix().allFinite() &&
          (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= 1e-6 && R.determinant() > 0.0;
 }
-
-using internal::MixSeed;
 
 struct SceneDeleter {
   void operator()(RTCScene scene) const { rtcReleaseScene(scene); }
@@ -180,58 +174,54 @@ struct Hit {
 
 void CameraModel::Validate() const {
   const std::string what = "CameraModel::Validate(): ";
-  if (width < 1 || width > kMaxImageSide) {
-    Fail(what + "width " + std::to_string(width) + " must be 1 to 8192 pixels.");
-  }
-  if (height < 1 || height > kMaxImageSide) {
-    Fail(what + "height " + std::to_string(height) + " must be 1 to 8192 pixels.");
-  }
-  if (!(fx > 0.0) || !std::isfinite(fx)) {
-    Fail(what + "fx " + Str(fx) + " must be finite and positive (pixels).");
-  }
-  if (!(fy > 0.0) || !std::isfinite(fy)) {
-    Fail(what + "fy " + Str(fy) + " must be finite and positive (pixels).");
-  }
-  if (!std::isfinite(cx)) Fail(what + "cx " + Str(cx) + " must be finite (pixels).");
-  if (!std::isfinite(cy)) Fail(what + "cy " + Str(cy) + " must be finite (pixels).");
+  intrinsics.Validate("CameraModel::Validate(): intrinsics");
+  CheckOption(intrinsics.width <= kMaxImageSide, "CameraModel::Validate()", "intrinsics.width",
+              intrinsics.width, "it must be at most 8192 pixels");
+  CheckOption(intrinsics.height <= kMaxImageSide, "CameraModel::Validate()", "intrinsics.height",
+              intrinsics.height, "it must be at most 8192 pixels");
   if (!(min_depth_m >= 0.0) || !std::isfinite(min_depth_m)) {
-    Fail(what + "min_depth_m " + Str(min_depth_m) + " must be finite and >= 0.");
+    Fail(what + "min_depth_m " + FormatNumber(min_depth_m) + " must be finite and >= 0.");
   }
   if (!(max_depth_m > min_depth_m) || !std::isfinite(max_depth_m)) {
-    Fail(what + "max_depth_m " + Str(max_depth_m) + " must be finite and above min_depth_m " +
-         Str(min_depth_m) + ".");
+    Fail(what + "max_depth_m " + FormatNumber(max_depth_m) +
+         " must be finite and above min_depth_m " + FormatNumber(min_depth_m) + ".");
   }
 }
 
 void DepthNoise::Validate() const {
   const std::string what = "DepthNoise::Validate(): ";
   if (!(sigma_at_1m_m >= 0.0) || !std::isfinite(sigma_at_1m_m)) {
-    Fail(what + "sigma_at_1m_m " + Str(sigma_at_1m_m) + " must be finite and >= 0 (0: no noise).");
+    Fail(what + "sigma_at_1m_m " + FormatNumber(sigma_at_1m_m) +
+         " must be finite and >= 0 (0: no noise).");
   }
   if (!(edge_jump_m >= 0.0) || !std::isfinite(edge_jump_m)) {
-    Fail(what + "edge_jump_m " + Str(edge_jump_m) + " must be finite and >= 0 (0: no edges).");
+    Fail(what + "edge_jump_m " + FormatNumber(edge_jump_m) +
+         " must be finite and >= 0 (0: no edges).");
   }
   if (!(edge_dropout >= 0.0 && edge_dropout <= 1.0)) {
-    Fail(what + "edge_dropout " + Str(edge_dropout) + " must be a probability in [0, 1].");
+    Fail(what + "edge_dropout " + FormatNumber(edge_dropout) + " must be a probability in [0, 1].");
   }
   if (!(grazing_angle_rad >= 0.0 && grazing_angle_rad <= kHalfPi)) {
-    Fail(what + "grazing_angle_rad " + Str(grazing_angle_rad) +
+    Fail(what + "grazing_angle_rad " + FormatNumber(grazing_angle_rad) +
          " must be in [0, pi/2] (0: no grazing dropout).");
   }
 }
 
 Eigen::Vector3f DepthView::PointAt(int u, int v) const {
-  if (u < 0 || v < 0 || u >= camera.width || v >= camera.height ||
-      depth_m.size() != static_cast<std::size_t>(camera.width) * camera.height) {
+  if (u < 0 || v < 0 || u >= camera.intrinsics.width || v >= camera.intrinsics.height ||
+      depth_m.size() !=
+          static_cast<std::size_t>(camera.intrinsics.width) * camera.intrinsics.height) {
     throw std::out_of_range("DepthView::PointAt(): pixel (" + std::to_string(u) + ", " +
-                            std::to_string(v) + ") is outside the " + std::to_string(camera.width) +
-                            "x" + std::to_string(camera.height) + " image or the view holds " +
+                            std::to_string(v) + ") is outside the " +
+                            std::to_string(camera.intrinsics.width) + "x" +
+                            std::to_string(camera.intrinsics.height) + " image or the view holds " +
                             std::to_string(depth_m.size()) + " depths.");
   }
-  const float z = depth_m[static_cast<std::size_t>(v) * camera.width + u];
+  const float z = depth_m[static_cast<std::size_t>(v) * camera.intrinsics.width + u];
   if (!(z > 0.0f)) return Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-  return Eigen::Vector3f(static_cast<float>((u - camera.cx) / camera.fx) * z,
-                         static_cast<float>((v - camera.cy) / camera.fy) * z, z);
+  return Eigen::Vector3f(static_cast<float>((u - camera.intrinsics.cx) / camera.intrinsics.fx) * z,
+                         static_cast<float>((v - camera.intrinsics.cy) / camera.intrinsics.fy) * z,
+                         z);
 }
 
 struct DepthRenderer::Impl {
@@ -283,7 +273,7 @@ struct DepthRenderer::Impl {
 
 DepthRenderer::DepthRenderer(double table_half_size_m) : impl_(std::make_unique<Impl>()) {
   if (!(table_half_size_m >= 0.0) || !std::isfinite(table_half_size_m)) {
-    Fail("DepthRenderer(): table_half_size_m " + Str(table_half_size_m) +
+    Fail("DepthRenderer(): table_half_size_m " + FormatNumber(table_half_size_m) +
          " must be finite and >= 0 (0: no table).");
   }
   impl_->table_half_size_m = table_half_size_m;
@@ -360,14 +350,16 @@ DepthView DepthRenderer::Render(
   rtcCommitScene(scene.get());
   ThrowIfEmbreeFailed(device, "building the scene");
 
-  const int width = camera.width;
-  const int height = camera.height;
+  const int width = camera.intrinsics.width;
+  const int height = camera.intrinsics.height;
   const std::size_t num_pixels = static_cast<std::size_t>(width) * height;
   // Pixel (u, v) looks along (dir_x[u], dir_y[v], 1) in C.
   std::vector<float> dir_x(width);
   std::vector<float> dir_y(height);
-  for (int u = 0; u < width; ++u) dir_x[u] = static_cast<float>((u - camera.cx) / camera.fx);
-  for (int v = 0; v < height; ++v) dir_y[v] = static_cast<float>((v - camera.cy) / camera.fy);
+  for (int u = 0; u < width; ++u)
+    dir_x[u] = static_cast<float>((u - camera.intrinsics.cx) / camera.intrinsics.fx);
+  for (int v = 0; v < height; ++v)
+    dir_y[v] = static_cast<float>((v - camera.intrinsics.cy) / camera.intrinsics.fy);
   std::vector<Hit> hits(num_pixels);
   // Records a hit; a mesh's normal comes in M (Embree's instance space).
   const auto store = [&](int u, int v, float depth, unsigned geom_id, unsigned inst_id,
@@ -472,8 +464,8 @@ DepthView DepthRenderer::Render(
 void WriteViewPcd(const DepthView& view, const std::string& path) {
   const std::string caller = "WriteViewPcd('" + path + "')";
   view.camera.Validate();
-  const int width = view.camera.width;
-  const int height = view.camera.height;
+  const int width = view.camera.intrinsics.width;
+  const int height = view.camera.intrinsics.height;
   const std::size_t num_pixels = static_cast<std::size_t>(width) * height;
   if (view.depth_m.size() != num_pixels) {
     Fail(caller + ": the view holds " + std::to_string(view.depth_m.size()) + " depths for a " +
@@ -497,21 +489,22 @@ void WriteViewPcd(const DepthView& view, const std::string& path) {
       out += 3 * sizeof(float);
     }
   }
-  sqgrasp::internal::WriteFileAtomically("WriteViewPcd()", path, bytes);
+  WriteFileAtomically("WriteViewPcd()", path, bytes);
 }
 
 Eigen::Isometry3d LookAtCamera(const Eigen::Vector3d& target_W, double distance_m,
                                double elevation_rad, double azimuth_rad) {
   if (!target_W.allFinite()) Fail("LookAtCamera(): target_W must be finite.");
   if (!(distance_m > 0.0) || !std::isfinite(distance_m)) {
-    Fail("LookAtCamera(): distance_m " + Str(distance_m) + " must be finite and positive.");
+    Fail("LookAtCamera(): distance_m " + FormatNumber(distance_m) +
+         " must be finite and positive.");
   }
   if (!(std::abs(elevation_rad) <= kHalfPi)) {
-    Fail("LookAtCamera(): elevation_rad " + Str(elevation_rad) +
+    Fail("LookAtCamera(): elevation_rad " + FormatNumber(elevation_rad) +
          " must be in [-pi/2, pi/2]; turn the azimuth instead.");
   }
   if (!std::isfinite(azimuth_rad)) {
-    Fail("LookAtCamera(): azimuth_rad " + Str(azimuth_rad) + " must be finite.");
+    Fail("LookAtCamera(): azimuth_rad " + FormatNumber(azimuth_rad) + " must be finite.");
   }
   const double ce = std::cos(elevation_rad);
   const double se = std::sin(elevation_rad);

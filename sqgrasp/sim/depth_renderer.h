@@ -7,26 +7,22 @@
 #include <utility>
 #include <vector>
 
+#include "sqgrasp/common/pinhole_camera.h"
 #include "sqgrasp/geometry/mesh.h"
 
 namespace sqgrasp::sim {
 
-/// Pinhole depth camera (GIGA's single view: 640×480, fx = fy = 540). The
-/// camera frame C is the optical frame: z forward, x right, y down; the ray of
-/// pixel (u, v) goes through the pixel centre ((u − cx)/fx, (v − cy)/fy, 1).
+/// The simulator's depth camera: pinhole intrinsics (GIGA's single view by
+/// default: 640×480, fx = fy = 540; the camera frame C is the optical frame,
+/// z forward, x right, y down) and the depth range it returns.
 struct CameraModel {
-  int width = 640;
-  int height = 480;
-  double fx = 540.0;
-  double fy = 540.0;
-  double cx = 319.5;
-  double cy = 239.5;
+  PinholeCamera intrinsics;
   /// Depths (z in C, m) outside [min_depth_m, max_depth_m] return nothing.
   double min_depth_m = 0.1;
   double max_depth_m = 3.0;
-  /// @throws std::invalid_argument naming the first bad field: a side outside
-  /// 1 to 8192 pixels, a focal length not finite and positive, a principal
-  /// point not finite, min_depth_m < 0 or max_depth_m <= min_depth_m.
+  /// @throws std::invalid_argument naming the first bad field: the
+  /// intrinsics (PinholeCamera::Validate(), and at most 8192 pixels a side),
+  /// min_depth_m < 0 or max_depth_m <= min_depth_m.
   void Validate() const;
 };
 

@@ -12,10 +12,11 @@
 #include <stdexcept>
 #include <thread>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/superquadric.h"
 #include "sqgrasp/perception/cloud_io.h"
-#include "sqgrasp/perception/internal/scratch_dir_test.h"
-#include "sqgrasp/sim/internal/obj_test_reader.h"
+#include "sqgrasp/testing/obj_reader.h"
+#include "sqgrasp/testing/scratch_dir.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -23,8 +24,6 @@ namespace {
 using testing::HasSubstr;
 using testing::ThrowsMessage;
 using MeshList = std::vector<std::pair<const TriangleMesh*, Eigen::Isometry3d>>;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A camera at height `height_m` above (x, y) looking straight down: C's x
 // along W's x, y along −y, z along −z (exact, no rounding in the rotation).
@@ -83,12 +82,12 @@ TEST(DepthRenderer, TableSeenFromAboveHasExactDepthAndEndsAtItsEdge) {
   ASSERT_EQ(view.labels.size(), view.depth_m.size());
   int inside = 0;
   int outside = 0;
-  for (int v = 0; v < camera.height; ++v) {
-    for (int u = 0; u < camera.width; ++u) {
+  for (int v = 0; v < camera.intrinsics.height; ++v) {
+    for (int u = 0; u < camera.intrinsics.width; ++u) {
       // Where the pixel's ray meets z = 0 in W.
-      const double x = height * (u - camera.cx) / camera.fx;
-      const double y = -height * (v - camera.cy) / camera.fy;
-      const std::size_t i = static_cast<std::size_t>(v) * camera.width + u;
+      const double x = height * (u - camera.intrinsics.cx) / camera.intrinsics.fx;
+      const double y = -height * (v - camera.intrinsics.cy) / camera.intrinsics.fy;
+      const std::size_t i = static_cast<std::size_t>(v) * camera.intrinsics.width + u;
       if (std::max(std::abs(x), std::abs(y)) < h - 1e-6) {
         ++inside;
         EXPECT_NEAR(view.depth_m[i], height, 1e-6) << u << ", " << v;
@@ -115,8 +114,8 @@ TEST(DepthRenderer, SphereDepthAndSilhouetteMatchTheAnalyticSphere) {
   ASSERT_GT(inner, 0.998 * r);
   const Eigen::Vector3d p_WS(0.05, -0.03, r);  // resting on the table
   CameraModel camera;
-  camera.cx = 320.0;  // pixel (320, 240) looks along the optical axis
-  camera.cy = 240.0;
+  camera.intrinsics.cx = 320.0;  // pixel (320, 240) looks along the optical axis
+  camera.intrinsics.cy = 240.0;
   const DepthRenderer renderer(0.5);
   const DepthView view =
       renderer.Render({{&sphere, At(p_WS)}}, LookingDown(p_WS.x(), p_WS.y(), p_WS.z() + d), camera,
@@ -131,16 +130,16 @@ TEST(DepthRenderer, SphereDepthAndSilhouetteMatchTheAnalyticSphere) {
   // Silhouette: a circle of radius f·tan(asin(r/d)) pixels for the sphere,
   // f·tan(asin(inner/d)) for the inscribed ball.
   const auto silhouette_px = [&](double radius) {
-    return camera.fx * radius / std::sqrt(d * d - radius * radius);
+    return camera.intrinsics.fx * radius / std::sqrt(d * d - radius * radius);
   };
   const double outer_px = silhouette_px(r);
   const double inner_px = silhouette_px(inner);
   ASSERT_LT(outer_px - inner_px, 1.0);
   int sphere_pixels = 0;
-  for (int v = 0; v < camera.height; ++v) {
-    for (int u = 0; u < camera.width; ++u) {
-      const double rho = std::hypot(u - camera.cx, v - camera.cy);
-      const int label = view.labels[static_cast<std::size_t>(v) * camera.width + u];
+  for (int v = 0; v < camera.intrinsics.height; ++v) {
+    for (int u = 0; u < camera.intrinsics.width; ++u) {
+      const double rho = std::hypot(u - camera.intrinsics.cx, v - camera.intrinsics.cy);
+      const int label = view.labels[static_cast<std::size_t>(v) * camera.intrinsics.width + u];
       if (label == 0) ++sphere_pixels;
       if (rho < inner_px - 1e-3) {
         EXPECT_EQ(label, 0) << u << ", " << v;
@@ -306,11 +305,11 @@ TEST(DepthRenderer, RendersFromInsideTbbTasks) {
   std::vector<TriangleMesh> spheres;
   for (int k = 0; k < 8; ++k) spheres.push_back(SphereMesh(0.02 + 0.005 * k));
   CameraModel camera;
-  camera.width = 64;
-  camera.height = 48;
-  camera.fx = camera.fy = 54.0;
-  camera.cx = 31.5;
-  camera.cy = 23.5;
+  camera.intrinsics.width = 64;
+  camera.intrinsics.height = 48;
+  camera.intrinsics.fx = camera.intrinsics.fy = 54.0;
+  camera.intrinsics.cx = 31.5;
+  camera.intrinsics.cy = 23.5;
   const Eigen::Isometry3d X_WC = LookAtCamera(Eigen::Vector3d::Zero(), 0.7, 0.8, 0.0);
   std::vector<DepthView> views(spheres.size());
   tbb::parallel_for(std::size_t{0}, spheres.size(), [&](std::size_t k) {
@@ -398,7 +397,7 @@ TEST(LookAtCamera, ThrowsForBadInput) {
               ThrowsMessage<std::invalid_argument>(HasSubstr("azimuth_rad")));
 }
 
-class WriteViewPcdTest : public sqgrasp::internal::ScratchDirTest {};
+class WriteViewPcdTest : public test::ScratchDirTest {};
 
 TEST_F(WriteViewPcdTest, ReadsBackAsAnOrganisedCloudWithNansForNoReturn) {
   const DepthRenderer renderer(0.3);
@@ -449,22 +448,22 @@ TEST(CameraModel, ValidateNamesTheBadField) {
   };
   CameraModel{}.Validate();  // the defaults are valid
   CameraModel c;
-  c.width = 0;
+  c.intrinsics.width = 0;
   expect_bad(c, "width");
   c = CameraModel{};
-  c.height = 9000;
+  c.intrinsics.height = 9000;
   expect_bad(c, "height");
   c = CameraModel{};
-  c.fx = -1.0;
+  c.intrinsics.fx = -1.0;
   expect_bad(c, "fx");
   c = CameraModel{};
-  c.fy = std::nan("");
+  c.intrinsics.fy = std::nan("");
   expect_bad(c, "fy");
   c = CameraModel{};
-  c.cx = std::numeric_limits<double>::infinity();
+  c.intrinsics.cx = std::numeric_limits<double>::infinity();
   expect_bad(c, "cx");
   c = CameraModel{};
-  c.cy = std::nan("");
+  c.intrinsics.cy = std::nan("");
   expect_bad(c, "cy");
   c = CameraModel{};
   c.min_depth_m = -0.1;
@@ -516,7 +515,7 @@ TEST(DepthRenderer, ThrowsForBadInput) {
   EXPECT_THAT([&] { renderer.Render({}, scaled, CameraModel{}, DepthNoise{}, 1); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("X_WC")));
   CameraModel camera;
-  camera.fx = 0.0;
+  camera.intrinsics.fx = 0.0;
   EXPECT_THAT([&] { renderer.Render({}, X_WC, camera, DepthNoise{}, 1); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("fx")));
   DepthView view;
@@ -531,12 +530,12 @@ TEST(DepthRenderer, RendersYcbMeshesOnTheTable) {
   for (const std::string& name : names) {
     const std::string path = dir + "/" + name + "/textured.obj";
     if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
-    meshes.push_back(internal::ReadObjForTest(path));
+    meshes.push_back(test::ReadObjForTest(path));
   }
   const double xy[5][2] = {{-0.12, -0.08}, {0.0, -0.12}, {0.12, -0.05}, {-0.08, 0.1}, {0.09, 0.1}};
   MeshList scene;
   for (std::size_t k = 0; k < meshes.size(); ++k) {
-    scene.emplace_back(&meshes[k], internal::StandOnTable(meshes[k], xy[k][0], xy[k][1], 0.7 * k));
+    scene.emplace_back(&meshes[k], test::StandOnTable(meshes[k], xy[k][0], xy[k][1], 0.7 * k));
   }
   const DepthRenderer renderer(0.5);
   const DepthView view = renderer.Render(scene, LookAtCamera({0.0, 0.0, 0.05}, 0.7, 0.8, 0.4),

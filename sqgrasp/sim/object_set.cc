@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/polygon.h"
 
 namespace sqgrasp::sim {
@@ -37,7 +38,6 @@ constexpr const char* kUrdfFile = "object.urdf";
 // Parts smaller than this (0.01 mm³) carry no mass worth simulating and can
 // make MuJoCo's inertia computation fail.
 constexpr double kMinPartVolume = 1e-11;
-constexpr double kPi = 3.14159265358979323846;
 // Part merging (MergeNearlyConvexParts): parts whose boxes come within
 // kMergeTouch_m are candidates; a merged hull may bulge kMergeBulge_m out
 // of its parts on average.

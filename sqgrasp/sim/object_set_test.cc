@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp::sim {
 namespace {
 
@@ -324,7 +326,7 @@ TEST(LoadObjectSet, RejectsMalformedUrdfAndMissingMass) {
 }
 
 TEST(Primitives, AreWatertightWithTheirVolumes) {
-  const double pi = 3.14159265358979323846;
+  const double pi = kPi;
   const ObjectType box = MakeBox({0.04, 0.06, 0.10}, 0.2);
   EXPECT_TRUE(IsWatertight(box.visual));
   EXPECT_NEAR(MeshVolume(box.visual), 0.04 * 0.06 * 0.10, 1e-12);
@@ -377,8 +379,8 @@ TEST(NarrowestFootprintWidth, IsTheSmallestCaliperWidthOfTheUprightFootprint) {
   }
   EXPECT_NEAR(NarrowestFootprintWidth(box), 0.04, 1e-12);
   // A 48-sided cylinder of radius 3 cm: 2r·cos(π/48) across its flats.
-  EXPECT_NEAR(NarrowestFootprintWidth(MakeCylinder(0.03, 0.1, 0.2)),
-              0.06 * std::cos(3.14159265358979323846 / 48), 1e-9);
+  EXPECT_NEAR(NarrowestFootprintWidth(MakeCylinder(0.03, 0.1, 0.2)), 0.06 * std::cos(kPi / 48),
+              1e-9);
   EXPECT_NEAR(NarrowestFootprintWidth(box.Scaled(0.5)), 0.02, 1e-12);
   EXPECT_EQ(NarrowestFootprintWidth(ObjectType{}), 0.0);
 }

@@ -16,10 +16,11 @@
 #include <utility>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity_m_s2 = 9.81;
 
 // The world (DESIGN.md §7): the table's top is z = 0 of W, the workspace a

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/sim/object_set.h"
 
 namespace sqgrasp::sim {
@@ -69,7 +70,7 @@ void ExpectAtRestFor2s(const ObjectType& type) {
   EXPECT_NEAR(world->time_s(), 2.0, 1e-9);
   const Eigen::Isometry3d after = world->ObjectPose(0);
   EXPECT_LT((after.translation() - X_WO.translation()).norm(), 0.002);
-  EXPECT_LT(RotationAngle(after, X_WO), 1.0 * M_PI / 180.0);
+  EXPECT_LT(RotationAngle(after, X_WO), 1.0 * kPi / 180.0);
   EXPECT_FALSE(world->removed(0));
 }
 
@@ -241,13 +242,13 @@ void ExpectPackedScenesStayStill(const std::vector<ObjectType>& set, int seeds) 
     for (int i = 0; i < world->num_objects(); ++i) {
       before.push_back(world->ObjectPose(i));
       // Upright: the object's z stays up.
-      EXPECT_GT(before.back().linear()(2, 2), std::cos(5.0 * M_PI / 180.0));
+      EXPECT_GT(before.back().linear()(2, 2), std::cos(5.0 * kPi / 180.0));
     }
     world->Advance(1.0);
     for (int i = 0; i < world->num_objects(); ++i) {
       EXPECT_LT((world->ObjectPose(i).translation() - before[i].translation()).norm(), 0.002)
           << world->object(i).name;
-      EXPECT_LT(RotationAngle(world->ObjectPose(i), before[i]), 1.0 * M_PI / 180.0);
+      EXPECT_LT(RotationAngle(world->ObjectPose(i), before[i]), 1.0 * kPi / 180.0);
     }
   }
 }

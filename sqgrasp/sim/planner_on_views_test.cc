@@ -20,8 +20,8 @@ const std::string kYcbDir = std::string(SQGRASP_SHARED_DATA_DIR) + "/ycb";
 
 std::vector<Eigen::Vector3d> ValidPoints(const DepthView& view) {
   std::vector<Eigen::Vector3d> points;
-  for (int v = 0; v < view.camera.height; ++v) {
-    for (int u = 0; u < view.camera.width; ++u) {
+  for (int v = 0; v < view.camera.intrinsics.height; ++v) {
+    for (int u = 0; u < view.camera.intrinsics.width; ++u) {
       const Eigen::Vector3f p = view.PointAt(u, v);
       if (p.allFinite()) points.push_back(p.cast<double>());
     }

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -16,11 +18,11 @@ double FootprintRadius(const Superquadric& sq) {
   constexpr int kDirections = 64;
   double radius = 0.0;
   for (int k = 0; k < kDirections; ++k) {
-    const double a = 2.0 * M_PI * k / kDirections;
+    const double a = 2.0 * kPi * k / kDirections;
     const Eigen::Vector3d u(std::cos(a), std::sin(a), 0.0);
     radius = std::max(radius, sq.Support(u) - u.dot(sq.center_W()));
   }
-  return radius / std::cos(M_PI / kDirections);
+  return radius / std::cos(kPi / kDirections);
 }
 
 }  // namespace
@@ -37,7 +39,7 @@ std::vector<Superquadric> RandomClutter(std::mt19937_64& rng, const ClutterOptio
   if (!(options.max_gap_m >= options.min_gap_m) || !std::isfinite(options.max_gap_m))
     fail("max_gap_m", options.max_gap_m, "finite and at least min_gap_m");
   std::uniform_real_distribution<double> gap(options.min_gap_m, options.max_gap_m);
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  std::uniform_real_distribution<double> angle(-kPi, kPi);
   std::vector<Superquadric> placed;
   std::vector<double> radii;
   for (int k = 0; k < options.num_objects; ++k) {

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -22,8 +24,8 @@ TEST(RandomClutter, ObjectsRestOnTheTableWithoutOverlapAndClose) {
     for (size_t j = 0; j < objects.size(); ++j) {
       if (i == j) continue;
       for (int k = 0; k < 200; ++k) {
-        const double eta = -M_PI / 2 + M_PI * (k % 20 + 0.5) / 20;
-        const double omega = 2 * M_PI * (k / 20 + 0.5) / 10;
+        const double eta = -kPi / 2 + kPi * (k % 20 + 0.5) / 20;
+        const double omega = 2 * kPi * (k / 20 + 0.5) / 10;
         const Eigen::Vector3d p = objects[i].SurfacePoint(eta, omega);
         ASSERT_GT(objects[j].InsideOutside(p), 1.0 - 1e-6) << i << " inside " << j;
       }

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/raycast.h"
 #include "sqgrasp/synthetic/internal/camera_check.h"
 #include "sqgrasp/synthetic/view.h"
@@ -14,14 +15,9 @@ namespace {
 void CheckOptions(const DepthImageOptions& o, const Eigen::Isometry3d& X_WC) {
   std::ostringstream msg;
   msg << "RenderDepthImage(): ";
-  const PinholeCamera& c = o.camera;
-  if (c.width < 1 || c.height < 1 || c.width > 8192 || c.height > 8192) {
-    msg << "image size " << c.width << "x" << c.height << "; each side must be 1 to 8192 pixels.";
-  } else if (!(c.fx > 0.0) || !(c.fy > 0.0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) ||
-             !std::isfinite(c.cx) || !std::isfinite(c.cy)) {
-    msg << "fx " << c.fx << ", fy " << c.fy << "; focal lengths must be finite and positive.";
-  } else if (!(c.max_range_m > 0.0) || !std::isfinite(c.max_range_m)) {
-    msg << "max_range_m " << c.max_range_m << " must be finite and positive.";
+  o.camera.Validate("RenderDepthImage(): camera");
+  if (!(o.max_range_m > 0.0) || !std::isfinite(o.max_range_m)) {
+    msg << "max_range_m " << o.max_range_m << " must be finite and positive.";
   } else if (!(o.table_half_size_m.minCoeff() > 0.0) || !o.table_half_size_m.allFinite()) {
     msg << "table_half_size_m must be finite and positive.";
   } else if (!(o.depth_noise_at_1m_m >= 0.0) || !std::isfinite(o.depth_noise_at_1m_m)) {
@@ -85,7 +81,7 @@ DepthImage RenderDepthImage(const std::vector<Superquadric>& objects_W,
           label = static_cast<int>(k);
         }
       }
-      if (label == -2 || best > cam.max_range_m) continue;
+      if (label == -2 || best > options.max_range_m) continue;
       const double noisy = best + options.depth_noise_at_1m_m * best * best * unit_noise(rng);
       image.points_C.push_back(noisy * ray_C);
       image.pixels.push_back(v * cam.width + u);
@@ -110,7 +106,7 @@ DemoScene MakeDemoScene() {
     // Lying on a side: the long axis a3 horizontal, a2 vertical.
     Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
     X_WO.linear() = (Eigen::AngleAxisd(-0.6, Eigen::Vector3d::UnitZ()) *
-                     Eigen::AngleAxisd(0.5 * 3.14159265358979323846, Eigen::Vector3d::UnitX()))
+                     Eigen::AngleAxisd(0.5 * kPi, Eigen::Vector3d::UnitX()))
                         .toRotationMatrix();
     X_WO.translation() = Eigen::Vector3d(0.10, 0.05, 0.025);
     scene.objects_W.emplace_back(Eigen::Vector3d(0.035, 0.025, 0.07), 0.4, 0.4, X_WO);

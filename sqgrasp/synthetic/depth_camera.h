@@ -4,28 +4,19 @@
 #include <random>
 #include <vector>
 
+#include "sqgrasp/common/pinhole_camera.h"
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"
 
 namespace sqgrasp {
 
-/// A pinhole depth camera (C: +z optical axis, +x right, +y down; pixel
-/// centres at integer (u, v)). Defaults: 640×480, fx = fy = 540, as the
-/// simulated camera of DESIGN.md §7.
-struct PinholeCamera {
-  int width = 640;
-  int height = 480;
-  double fx = 540.0;
-  double fy = 540.0;
-  double cx = 319.5;
-  double cy = 239.5;
-  /// Returns deeper than this (along the optical axis z) are dropped, metres.
-  double max_range_m = 3.0;
-};
-
 /// A tabletop rendered per pixel.
 struct DepthImageOptions {
+  /// The camera (C: +z optical axis, +x right, +y down; the defaults are the
+  /// simulated camera of DESIGN.md §7, 640×480, fx = fy = 540).
   PinholeCamera camera;
+  /// Returns deeper than this (along the optical axis z) are dropped, metres.
+  double max_range_m = 3.0;
   /// The table is the rectangle |x| <= half_size.x(), |y| <= half_size.y()
   /// of the plane z = 0 in W; beyond it there is no return.
   Eigen::Vector2d table_half_size_m{0.5, 0.4};

@@ -7,13 +7,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/raycast.h"
 #include "sqgrasp/synthetic/internal/camera_check.h"
 
 namespace sqgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// The first pass casts about this many rays across the larger image extent.
 constexpr int kCoarseRaysAcross = 40;

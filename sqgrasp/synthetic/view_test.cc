@@ -7,10 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Superquadric MovedTo(const Superquadric& sq, double x, double y) {
   Eigen::Isometry3d X_WO = sq.X_WO();

@@ -15,8 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/sampling.h"
-#include "sqgrasp/perception/internal/scratch_dir_test.h"
+#include "sqgrasp/testing/scratch_dir.h"
 
 namespace sqgrasp {
 namespace {
@@ -128,7 +129,7 @@ ViewerScene SmallScene() {
   scene.objects.push_back({4, std::nullopt, 0, "too few points for a fit"});
   scene.grasps.push_back(TopGrasp(2, 1, 0.92, Eigen::Vector3d(-0.09, 0.0, 0.08), 0.06));
   scene.grasps.push_back(TopGrasp(3, 2, 0.55, Eigen::Vector3d(0.09, 0.04, 0.06), 0.07));
-  scene.grasps.push_back(TopGrasp(2, 3, 0.15, Eigen::Vector3d(-0.09, 0.0, 0.09), 0.08, M_PI / 2));
+  scene.grasps.push_back(TopGrasp(2, 3, 0.15, Eigen::Vector3d(-0.09, 0.0, 0.09), 0.08, kPi / 2));
   scene.camera_W = Eigen::Vector3d(0.1, -0.75, 0.55);
   return scene;
 }
@@ -337,7 +338,7 @@ TEST(RenderViewerHtml, ClampsScoresForColour) {
   EXPECT_NE(ViewerObjectColor(2).r, ViewerObjectColor(3).r);
 }
 
-class ViewerFilesTest : public internal::ScratchDirTest {};
+class ViewerFilesTest : public test::ScratchDirTest {};
 
 TEST_F(ViewerFilesTest, MissingThreeJsNamesTheFileAndThePackage) {
   ViewerOptions options;
@@ -431,7 +432,7 @@ int Distance(const Rgb& a, const ViewerColor& b) {
 
 // Headless Chromium with SwiftShader's software WebGL, its own profile per run,
 // killed after 60 s.
-class ChromiumTest : public internal::ScratchDirTest {
+class ChromiumTest : public test::ScratchDirTest {
  protected:
   void SetUp() override {
     if (!std::filesystem::exists(kChromium)) {

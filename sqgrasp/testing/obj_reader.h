@@ -14,7 +14,7 @@
 
 #include "sqgrasp/geometry/mesh.h"
 
-namespace sqgrasp::sim::internal {
+namespace sqgrasp::test {
 
 /// The mesh in `path` (vertices in the file's unit, here metres).
 /// @throws std::runtime_error naming the file and line when it cannot be read.
@@ -83,4 +83,4 @@ inline Eigen::Isometry3d StandOnTable(const TriangleMesh& mesh, double x, double
   return X_WM;
 }
 
-}  // namespace sqgrasp::sim::internal
+}  // namespace sqgrasp::test

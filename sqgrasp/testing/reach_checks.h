@@ -7,7 +7,7 @@
 
 #include "sqgrasp/robot/reach_map.h"
 
-namespace sqgrasp::internal {
+namespace sqgrasp::test {
 
 /// The largest RI of the voxel holding p and its 26 neighbours.
 inline double MaxReachabilityAround(const ReachabilityMap& map, const Eigen::Vector3d& p) {
@@ -23,4 +23,4 @@ inline double MaxReachabilityAround(const ReachabilityMap& map, const Eigen::Vec
   return best;
 }
 
-}  // namespace sqgrasp::internal
+}  // namespace sqgrasp::test

@@ -1,12 +1,10 @@
 #pragma once
 
-// Not installed: shared by the perception writers, the CLI and the benchmarks.
-
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace sqgrasp::internal {
+namespace sqgrasp {
 
 /// Writes `bytes` to `path` through a temporary file in the same directory
 /// (created with the process's usual file mode), flushed and then renamed
@@ -29,4 +27,4 @@ void WriteFileAtomically(const std::string& caller, const std::string& path,
 void WriteFilesAtomically(const std::string& caller,
                           const std::vector<std::pair<std::string, std::string>>& files);
 
-}  // namespace sqgrasp::internal
+}  // namespace sqgrasp

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-namespace sqgrasp::internal {
+namespace sqgrasp::test {
 
 class ScratchDirTest : public ::testing::Test {
  protected:
@@ -35,4 +35,4 @@ class ScratchDirTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-}  // namespace sqgrasp::internal
+}  // namespace sqgrasp::test

@@ -13,7 +13,7 @@
 #include "sqgrasp/grasp/grasp.h"
 #include "sqgrasp/grasp/gripper.h"
 
-namespace sqgrasp::internal {
+namespace sqgrasp::test {
 
 inline ::testing::AssertionResult GraspMeetsInvariants(const Grasp& grasp, const Superquadric& sq,
                                                        const Plane& table,
@@ -108,4 +108,4 @@ inline ::testing::AssertionResult GraspMeetsInvariants(const Grasp& grasp, const
   return ::testing::AssertionSuccess();
 }
 
-}  // namespace sqgrasp::internal
+}  // namespace sqgrasp::test

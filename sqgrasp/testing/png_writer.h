@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace sqgrasp::internal {
+namespace sqgrasp::test {
 
 // Writes a PNG with libpng; false on a libpng error. `samples` holds one value
 // a channel, row-major, written big-endian when bit_depth is 16.
@@ -60,4 +60,4 @@ inline void WritePng(const std::string& path, int width, int height,
   ASSERT_TRUE(written) << path;
 }
 
-}  // namespace sqgrasp::internal
+}  // namespace sqgrasp::test

@@ -6,7 +6,6 @@
 #include "sqgrasp/fitting/fit.h"
 
 namespace sqgrasp {
-namespace internal {
 
 /// Shape parameters (a1, a2, a3, e1, e2) of the least-squares stage.
 using ShapeVector = Eigen::Matrix<double, 5, 1>;
@@ -42,11 +41,10 @@ PointResidual EvaluateResidualWithPose(ResidualKind kind, const ShapeVector& sha
 /// (zero where invalid). Returns the number of valid points.
 /// Evaluated on whole arrays with the shape constants hoisted: this is the
 /// solver's hot loop.
-using JacobianMatrix = Eigen::Matrix<double, Eigen::Dynamic, 11>;
+using ResidualJacobian = Eigen::Matrix<double, Eigen::Dynamic, 11>;
 int EvaluateResidualsWithPose(ResidualKind kind, const ShapeVector& shape,
                               const Eigen::Matrix3d& R_WO, const Eigen::Vector3d& p_WO,
                               const std::vector<Eigen::Vector3d>& points_W, Eigen::VectorXd* r,
-                              JacobianMatrix* J);
+                              ResidualJacobian* J);
 
-}  // namespace internal
 }  // namespace sqgrasp

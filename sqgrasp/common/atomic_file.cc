@@ -1,4 +1,4 @@
-#include "sqgrasp/perception/internal/atomic_file.h"
+#include "sqgrasp/common/atomic_file.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace sqgrasp::internal {
+namespace sqgrasp {
 namespace {
 
 std::string ErrnoText(int error) { return std::strerror(error); }
@@ -127,4 +127,4 @@ void WriteFilesAtomically(const std::string& caller,
   }
 }
 
-}  // namespace sqgrasp::internal
+}  // namespace sqgrasp

@@ -6,7 +6,6 @@
 #include "sqgrasp/fitting/fit.h"
 
 namespace sqgrasp {
-namespace internal {
 
 /// One Levenberg–Marquardt solve of all 11 parameters (options.mode = kFull)
 /// or the 5 shape parameters (kShape) on `points` from `start`, with the
@@ -16,5 +15,4 @@ namespace internal {
 FitResult SolveFromStart(const std::vector<Eigen::Vector3d>& points, const Superquadric& start,
                          const FitOptions& options);
 
-}  // namespace internal
 }  // namespace sqgrasp

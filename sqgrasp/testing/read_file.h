@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-namespace sqgrasp::internal {
+namespace sqgrasp::test {
 
 /// The whole file as bytes (empty if it cannot be read): the CLI tests'
 /// captured stdout, stderr and outputs.
@@ -16,4 +16,4 @@ inline std::string ReadFile(const std::filesystem::path& path) {
   return text.str();
 }
 
-}  // namespace sqgrasp::internal
+}  // namespace sqgrasp::test
