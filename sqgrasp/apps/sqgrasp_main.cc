@@ -177,8 +177,10 @@ FitOptions BuildFitOptions(const FitArgs& args) {
     }
     options.sensor_origin = viewpoint;
   }
-  if (const std::string problem = options.Validate(); !problem.empty()) {
-    throw UsageError(problem);
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
   return options;
 }

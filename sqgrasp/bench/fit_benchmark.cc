@@ -15,10 +15,10 @@
 #include <thread>
 #include <vector>
 
+#include "sqgrasp/bench/statistics.h"
 #include "sqgrasp/fitting/fit.h"
 #include "sqgrasp/geometry/metrics.h"
 #include "sqgrasp/synthetic/view.h"
-#include "sqgrasp/bench/statistics.h"
 
 namespace sqgrasp {
 namespace {
@@ -140,6 +140,9 @@ int Run(int argc, char** argv) {
         Sample s;
         try {
           const FitResult fit = FitSuperquadric(view.points_C, options);
+          if (fit.summary.termination == FitTermination::kFailed) {
+            throw std::runtime_error(fit.summary.message);
+          }
           s.iou = VolumetricIoU(truth, fit.superquadric);
           s.chamfer_m = ChamferDistance(truth, fit.superquadric, chamfer_spacing);
           s.time_ms = fit.summary.time_ms;

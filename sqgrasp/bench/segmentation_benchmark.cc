@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/bench/statistics.h"
 #include "sqgrasp/common/atomic_file.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/segmentation.h"
@@ -23,7 +24,6 @@
 #include "sqgrasp/pipeline/scene.h"
 #include "sqgrasp/synthetic/clutter.h"
 #include "sqgrasp/synthetic/view.h"
-#include "sqgrasp/bench/statistics.h"
 
 namespace sqgrasp {
 namespace {

@@ -1,5 +1,5 @@
 sqgrasp_module(fitting
-  SOURCES fit.cc initial_pose.cc residual.cc
+  SOURCES fit.cc initial_pose.cc mirroring.cc residual.cc solver.cc
   DEPS sqgrasp::geometry)
 
 sqgrasp_test(fitting_test

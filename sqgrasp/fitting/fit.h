@@ -32,7 +32,11 @@ enum class ResidualKind {
 };
 
 /// Why the solver stopped.
-enum class FitTermination { kConverged, kMaxIterations, kFailed };
+enum class FitTermination {
+  kConverged,      ///< the relative cost decrease fell below function_tolerance
+  kMaxIterations,  ///< the iteration limit was reached (the model is still usable)
+  kFailed,         ///< no valid solve (FitSummary::message says why); no usable model
+};
 
 /// Options of FitSuperquadric. Defaults are the configuration measured best
 /// by `sqgrasp-bench-fit` (README, "Benchmarks").
@@ -83,8 +87,8 @@ struct FitOptions {
   /// Seed of the subsampling.
   unsigned seed = 1;
 
-  /// Empty when valid, else a message naming the option, value and rule.
-  std::string Validate() const;
+  /// @throws std::invalid_argument naming the first bad field and its value.
+  void Validate() const;
 };
 
 /// What the fit did (Ceres Solver::Summary style).
@@ -102,6 +106,8 @@ struct FitSummary {
   int num_outliers_removed = 0;
 };
 
+/// A fitted superquadric (in the points' frame) and how the fit went; the
+/// model is usable unless summary.termination is kFailed.
 struct FitResult {
   Superquadric superquadric;
   FitSummary summary;
@@ -109,6 +115,10 @@ struct FitResult {
 
 /// Fits a superquadric to one object's points (in any frame; the options'
 /// table and sensor origin in the same frame). Non-finite points are skipped.
+/// A numerical failure is a result, not an exception: when no start gives a
+/// valid solve, summary.termination is kFailed with the reason in
+/// summary.message, and the superquadric is only the initial box guess (do
+/// not use it as a model).
 /// @throws std::invalid_argument when the options are invalid, fewer than 10
 /// finite points remain, or the points are collinear.
 FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& points,

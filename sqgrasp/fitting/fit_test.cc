@@ -186,7 +186,40 @@ TEST(FitSuperquadric, RejectsBadInputWithClearMessages) {
   FitOptions bad;
   bad.max_exponent = 3.0;
   EXPECT_THAT([&] { FitSuperquadric(cloud, bad); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("min_exponent")));
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("FitSuperquadric(): FitOptions: max_exponent is 3; it must be")));
+}
+
+TEST(FitOptions, ValidateThrowsNamingTheFieldAndValue) {
+  EXPECT_NO_THROW(FitOptions().Validate());
+  FitOptions options;
+  options.num_finalists = 0;
+  EXPECT_THAT([&] { options.Validate(); }, ThrowsMessage<std::invalid_argument>(
+                                               "FitOptions: num_finalists is 0; it must be >= 1."));
+  options = FitOptions();
+  options.loss_scale_m = std::nan("");
+  EXPECT_THAT([&] { options.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("loss_scale_m is nan")));
+  options = FitOptions();
+  options.min_semi_axis_m = 2.0;  // above max_semi_axis_m
+  EXPECT_THAT([&] { options.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("min_semi_axis_m is 2")));
+}
+
+TEST(FitSuperquadric, ANumericalFailureIsReportedInTheSummaryNotThrown) {
+  // Points so far out that every residual overflows: no start can be solved.
+  std::vector<Vector3d> far;
+  for (const Vector3d& p :
+       SampleEqualDistance(Superquadric(Vector3d(0.03, 0.04, 0.05), 1, 1), 0.005)) {
+    far.push_back(1e160 * (p + Vector3d(0.0, 0.0, 1.0)));
+  }
+  FitResult fit{Superquadric(Vector3d::Constant(0.01), 1, 1), {}};
+  ASSERT_NO_THROW(fit = FitSuperquadric(far));
+  EXPECT_EQ(fit.summary.termination, FitTermination::kFailed);
+  EXPECT_THAT(fit.summary.message, HasSubstr("no valid start"));
+  EXPECT_GE(fit.summary.num_points, 10);
+  EXPECT_EQ(fit.summary.num_points + fit.summary.num_outliers_removed,
+            static_cast<int>(far.size()));
 }
 
 TEST(FitSuperquadric, KrylonScanFitsTheSprayCan) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/option_checks.h"
 
 namespace sqgrasp {
 namespace {
@@ -53,9 +54,7 @@ const char* ToString(ClosingKind kind) {
 
 void ContactOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    std::ostringstream message;
-    message << "ContactOptions: " << field << " is " << value << "; " << rule << ".";
-    throw std::invalid_argument(message.str());
+    CheckOption(false, "ContactOptions", field, value, rule);
   };
   if (!(exponent_tolerance >= 0.0 && exponent_tolerance < 0.9)) {
     fail("exponent_tolerance", exponent_tolerance, "it must be in [0, 0.9)");

@@ -8,6 +8,7 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/parallel.h"
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/geometry/raycast.h"
@@ -27,10 +28,7 @@ constexpr int kMaxModelSamples = 100'000;
 constexpr double kMaxCoordinateM = 1e4;
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (!ok) {
-    throw std::invalid_argument("GraspOptions: " + field + " is " + FormatNumber(value) + "; " +
-                                rule + ".");
-  }
+  CheckOption(ok, "GraspOptions", field, value, rule);
 }
 
 double Clamp01(double x) { return std::min(1.0, std::max(0.0, x)); }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/geometry/polygon.h"
 #include "sqgrasp/geometry/principal_axes.h"
@@ -481,10 +482,8 @@ std::string ToString(SegmentationStatus status) {
 }
 
 void SegmentationOptions::Validate() const {
-  auto fail = [](const std::string& field, auto value, const std::string& rule) {
-    std::ostringstream text;
-    text << "SegmentationOptions: " << field << " = " << value << "; it must be " << rule << ".";
-    throw std::invalid_argument(text.str());
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    CheckOption(false, "SegmentationOptions", field, value, "it must be " + rule);
   };
   auto positive = [&](const char* field, double value) {
     if (!(value > 0.0) || !std::isfinite(value)) fail(field, value, "positive and finite");

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "sqgrasp/common/format.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/parallel.h"
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/pipeline/internal/silhouette.h"
@@ -68,8 +69,7 @@ void PlannerOptions::Validate() const {
   grasp.Validate();
   CheckGripperReach(gripper, grasp);
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("PlannerOptions: " + field + " is " + FormatNumber(value) + "; " +
-                                rule + ".");
+    CheckOption(false, "PlannerOptions", field, value, rule);
   };
   if (top_per_object < 0) fail("top_per_object", top_per_object, "it must be >= 0 (0: all)");
   if (!(obstacle_voxel_m >= 1e-3 && obstacle_voxel_m <= 0.05)) {

@@ -10,8 +10,10 @@ namespace {}  // namespace
 
 void SceneOptions::Validate() const {
   segmentation.Validate();
-  if (const std::string problem = fit.Validate(); !problem.empty()) {
-    throw std::invalid_argument("SceneOptions: fit: " + problem);
+  try {
+    fit.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("SceneOptions: fit: ") + e.what());
   }
   if (num_threads < 0) {
     throw std::invalid_argument("SceneOptions: num_threads = " + std::to_string(num_threads) +
@@ -64,7 +66,8 @@ SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
     }
     try {
       out.fit = FitSuperquadric(fit_points, fit_options);
-      out.fitted = true;
+      out.fitted = out.fit.summary.termination != FitTermination::kFailed;
+      if (!out.fitted) out.error = out.fit.summary.message;
     } catch (const std::exception& e) {  // one bad object must not lose the others
       out.error = e.what();
     }

@@ -8,6 +8,7 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/parallel.h"
 
 namespace sqgrasp {
@@ -25,8 +26,7 @@ bool Better(const BasePlacement& a, std::size_t ia, const BasePlacement& b, std:
 
 void BasePlacementOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("BasePlacementOptions: " + field + " is " + FormatNumber(value) +
-                                "; " + rule + ".");
+    CheckOption(false, "BasePlacementOptions", field, value, rule);
   };
   if (!std::isfinite(floor_z_m) || std::abs(floor_z_m) > 100.0) {
     fail("floor_z_m", floor_z_m, "it must be a finite height within 100 m");

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/robot/internal/joint_axis_frame.h"
 
 namespace sqgrasp {
@@ -96,9 +97,7 @@ struct KdlIkSolver::Kdl {
 
 void KdlIkOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    std::ostringstream message;
-    message << "KdlIkOptions: " << field << " is " << value << "; it must be " << rule << ".";
-    throw std::invalid_argument(message.str());
+    CheckOption(false, "KdlIkOptions", field, value, "it must be " + rule);
   };
   if (restarts < 1) fail("restarts", restarts, "at least 1");
   if (max_iterations < 1) fail("max_iterations", max_iterations, "at least 1");

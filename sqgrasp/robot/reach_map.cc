@@ -12,6 +12,7 @@
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
 #include "sqgrasp/common/hash.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/parallel.h"
 
 namespace sqgrasp {
@@ -93,8 +94,7 @@ class Reader {
 
 void ReachMapOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("ReachMapOptions: " + field + " is " + FormatNumber(value) + "; " +
-                                rule + ".");
+    CheckOption(false, "ReachMapOptions", field, value, rule);
   };
   if (!(resolution_m >= 0.005 && resolution_m <= 1.0)) {
     fail("resolution_m", resolution_m, "it must be in [0.005, 1] m");

@@ -15,6 +15,7 @@
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
 #include "sqgrasp/common/hash.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
@@ -151,8 +152,7 @@ SimPlanner ExternalPlanner(const std::string& command, const std::string& work_d
 
 void ClutterOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    throw std::invalid_argument("ClutterOptions: " + field + " is " + FormatNumber(value, 17) +
-                                "; " + rule + ".");
+    CheckOption(false, "ClutterOptions", field, value, rule);
   };
   if (rounds < 1 || rounds > 100000) fail("rounds", rounds, "use 1-100000");
   if (objects_per_round < 1 || objects_per_round > 20) {

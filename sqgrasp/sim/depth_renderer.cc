@@ -17,8 +17,8 @@
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/atomic_file.h"
 #include "sqgrasp/common/format.h"
-#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/hash.h"
+#include "sqgrasp/common/option_checks.h"
 
 namespace sqgrasp::sim {
 namespace {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/option_checks.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -125,14 +126,6 @@ class SimulationUnstable : public std::runtime_error {
 constexpr int kGenerateAttempts = 3;
 std::uint64_t DerivedSeed(std::uint64_t seed, int attempt) {
   return attempt == 0 ? seed : seed ^ (0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(attempt));
-}
-
-void CheckField(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (!ok) {
-    std::ostringstream msg;
-    msg << "PhysicsOptions: " << field << " is " << value << "; " << rule << ".";
-    throw std::invalid_argument(msg.str());
-  }
 }
 
 bool IsRigid(const Eigen::Isometry3d& X) {
@@ -433,31 +426,36 @@ mjModel* CompileMjcf(const std::string& text) {
 
 void PhysicsOptions::Validate() const {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  CheckField(positive(timestep_s) && timestep_s <= 0.01, "timestep_s", timestep_s,
-             "it must be in (0, 0.01] s");
-  CheckField(solver_iterations >= 1, "solver_iterations", solver_iterations, "it must be >= 1");
-  CheckField(positive(sliding_friction), "sliding_friction", sliding_friction,
-             "it must be positive");
-  CheckField(std::isfinite(torsional_friction) && torsional_friction >= 0.0, "torsional_friction",
-             torsional_friction, "it must be >= 0 m");
-  CheckField(std::isfinite(rolling_friction) && rolling_friction >= 0.0, "rolling_friction",
-             rolling_friction, "it must be >= 0 m");
-  CheckField(positive(finger_force_n), "finger_force_n", finger_force_n, "it must be positive");
-  CheckField(positive(max_opening_m) && max_opening_m <= 0.5, "max_opening_m", max_opening_m,
-             "it must be in (0, 0.5] m");
-  CheckField(positive(finger_depth_m), "finger_depth_m", finger_depth_m, "it must be positive");
-  CheckField(positive(finger_width_m), "finger_width_m", finger_width_m, "it must be positive");
-  CheckField(positive(finger_thickness_m), "finger_thickness_m", finger_thickness_m,
-             "it must be positive");
-  CheckField(std::isfinite(tcp_from_fingertip_m) && tcp_from_fingertip_m >= 0.0 &&
-                 tcp_from_fingertip_m < finger_depth_m,
-             "tcp_from_fingertip_m", tcp_from_fingertip_m,
-             "it must be in [0, finger_depth_m) (the TCP lies between the pads)");
+  CheckOption(positive(timestep_s) && timestep_s <= 0.01, "PhysicsOptions", "timestep_s",
+              timestep_s, "it must be in (0, 0.01] s");
+  CheckOption(solver_iterations >= 1, "PhysicsOptions", "solver_iterations", solver_iterations,
+              "it must be >= 1");
+  CheckOption(positive(sliding_friction), "PhysicsOptions", "sliding_friction", sliding_friction,
+              "it must be positive");
+  CheckOption(std::isfinite(torsional_friction) && torsional_friction >= 0.0, "PhysicsOptions",
+              "torsional_friction", torsional_friction, "it must be >= 0 m");
+  CheckOption(std::isfinite(rolling_friction) && rolling_friction >= 0.0, "PhysicsOptions",
+              "rolling_friction", rolling_friction, "it must be >= 0 m");
+  CheckOption(positive(finger_force_n), "PhysicsOptions", "finger_force_n", finger_force_n,
+              "it must be positive");
+  CheckOption(positive(max_opening_m) && max_opening_m <= 0.5, "PhysicsOptions", "max_opening_m",
+              max_opening_m, "it must be in (0, 0.5] m");
+  CheckOption(positive(finger_depth_m), "PhysicsOptions", "finger_depth_m", finger_depth_m,
+              "it must be positive");
+  CheckOption(positive(finger_width_m), "PhysicsOptions", "finger_width_m", finger_width_m,
+              "it must be positive");
+  CheckOption(positive(finger_thickness_m), "PhysicsOptions", "finger_thickness_m",
+              finger_thickness_m, "it must be positive");
+  CheckOption(std::isfinite(tcp_from_fingertip_m) && tcp_from_fingertip_m >= 0.0 &&
+                  tcp_from_fingertip_m < finger_depth_m,
+              "PhysicsOptions", "tcp_from_fingertip_m", tcp_from_fingertip_m,
+              "it must be in [0, finger_depth_m) (the TCP lies between the pads)");
   for (int k = 0; k < 3; ++k) {
-    CheckField(positive(palm_size_m[k]), "palm_size_m[" + std::to_string(k) + "]", palm_size_m[k],
-               "it must be positive");
+    CheckOption(positive(palm_size_m[k]), "PhysicsOptions",
+                "palm_size_m[" + std::to_string(k) + "]", palm_size_m[k], "it must be positive");
   }
-  CheckField(positive(hand_speed_m_s), "hand_speed_m_s", hand_speed_m_s, "it must be positive");
+  CheckOption(positive(hand_speed_m_s), "PhysicsOptions", "hand_speed_m_s", hand_speed_m_s,
+              "it must be positive");
 }
 
 const char* GraspResultName(GraspResult result) {
