@@ -339,9 +339,9 @@ TEST_F(CliTest, SegmentWritesJsonAndLabelledCloud) {
   EXPECT_GT(doc["objects"][0]["num_points"].get<int>(), 10000);
   // The labels file is the input again, point for point, with labels that
   // agree with the JSON: the table's and the object's point counts.
-  const LoadedCloud input = ReadPointCloud(scan);
-  const LoadedCloud labelled = ReadPointCloud((dir_ / "labels.pcd").string());
-  ASSERT_EQ(labelled.num_file_points, doc["num_file_points"].get<int>());
+  const PointCloud input = ReadPointCloud(scan);
+  const PointCloud labelled = ReadPointCloud((dir_ / "labels.pcd").string());
+  ASSERT_EQ(labelled.num_source_points, doc["num_file_points"].get<int>());
   ASSERT_EQ(labelled.points.size(), input.points.size());
   EXPECT_EQ(labelled.points.front(), input.points.front());
   EXPECT_EQ(labelled.points.back(), input.points.back());

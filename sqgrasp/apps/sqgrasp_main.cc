@@ -267,7 +267,7 @@ int RunSegment(const SegmentArgs& args) {
   if (!args.output.empty()) CheckOutputPath(args.output);
   if (!args.labels_out.empty()) CheckOutputPath(args.labels_out);
 
-  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
+  const PointCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
   const Clock::time_point loaded = Clock::now();
   const Segmentation segmentation = SegmentScene(cloud.points, cloud.sensor_origin, options);
   const double perception_ms = MillisecondsSince(loaded);
@@ -279,7 +279,7 @@ int RunSegment(const SegmentArgs& args) {
   document["input"] = args.input;
   document["mode"] = ToString(options.mode);
   document["status"] = ToString(segmentation.status);
-  document["num_file_points"] = cloud.num_file_points;
+  document["num_file_points"] = cloud.num_source_points;
   document["num_valid_points"] = static_cast<int>(cloud.points.size());
   if (segmentation.table) {
     document["table"] = TableJson(segmentation.table->plane, segmentation.table->hull_m);
@@ -302,7 +302,7 @@ int RunSegment(const SegmentArgs& args) {
   if (!args.labels_out.empty()) {
     WriteLabelledCloud(
         args.input,
-        LabelsPerFilePoint(segmentation.labels, cloud.source_indices, cloud.num_file_points),
+        LabelsPerFilePoint(segmentation.labels, cloud.source_indices, cloud.num_source_points),
         args.labels_out, args.scene.intrinsics);
   }
   EmitDocument(document, args.output);
@@ -323,7 +323,7 @@ int RunFitObject(const FitArgs& args) {
   FitOptions options = BuildFitOptions(args);
   if (!args.output.empty()) CheckOutputPath(args.output);
 
-  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
+  const PointCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
   const Clock::time_point loaded = Clock::now();
   if (args.viewpoint.empty()) options.sensor_origin = cloud.sensor_origin;
 
@@ -356,7 +356,7 @@ int RunFitScene(const FitArgs& args) {
   options.fit = BuildFitOptions(args);
   if (!args.output.empty()) CheckOutputPath(args.output);
 
-  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
+  const PointCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
   const Eigen::Vector3d sensor_origin =
       args.viewpoint.empty() ? cloud.sensor_origin : options.fit.sensor_origin;
   const SceneResult scene = FitScene(cloud.points, sensor_origin, options);
@@ -519,7 +519,7 @@ int RunPlan(const PlanArgs& args) {
   if (!args.output.empty()) CheckOutputPath(args.output);
   if (!args.html.empty()) CheckOutputPath(args.html);
 
-  const LoadedCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
+  const PointCloud cloud = ReadCloudInput(args.input, args.scene.intrinsics);
   const Planner planner(options);
   const PlanResult plan = planner.Plan(cloud.points, cloud.sensor_origin);
   WarnWithoutTable("plan", plan.scene.segmentation, args.input);

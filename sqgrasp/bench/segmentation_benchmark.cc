@@ -235,7 +235,7 @@ int Run(int argc, char** argv) {
   // FitScene total times by the number of objects fitted.
   std::map<std::string, std::map<int, std::vector<double>>> fit_times;
   for (const auto& [index, path] : scenes) {
-    LoadedCloud cloud = ReadPointCloud(path);
+    PointCloud cloud = ReadPointCloud(path);
     if (cloud.labels.size() != cloud.points.size()) {
       std::cerr << "sqgrasp-bench-segment: '" << path << "' has no label field.\n";
       return 2;
@@ -245,7 +245,7 @@ int Run(int argc, char** argv) {
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
       std::mt19937_64 rng(static_cast<std::uint64_t>(index));
       std::shuffle(order.begin(), order.end(), rng);
-      LoadedCloud shuffled = cloud;
+      PointCloud shuffled = cloud;
       for (size_t i = 0; i < order.size(); ++i) {
         shuffled.points[i] = cloud.points[order[i]];
         shuffled.labels[i] = cloud.labels[order[i]];

@@ -225,7 +225,7 @@ TEST(FitSuperquadric, ANumericalFailureIsReportedInTheSummaryNotThrown) {
 TEST(FitSuperquadric, KrylonScanFitsTheSprayCan) {
   const std::string path = std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/krylon.pcd";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
-  const LoadedCloud cloud = ReadPointCloud(path);
+  const PointCloud cloud = ReadPointCloud(path);
   FitOptions options;
   options.mirror = MirrorMode::kNone;  // a complete 360-degree scan
   options.sensor_origin = cloud.sensor_origin;

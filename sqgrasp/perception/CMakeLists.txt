@@ -1,7 +1,7 @@
 # PCL stays private: the public header speaks Eigen only.
 sqgrasp_module(perception
-  SOURCES cloud_io.cc depth_io.cc segmentation.cc segmentation_score.cc
-  DEPS sqgrasp::geometry Eigen3::Eigen
+  SOURCES cloud_io.cc depth_io.cc point_cloud.cc segmentation.cc segmentation_score.cc
+  DEPS sqgrasp::geometry sqgrasp::common Eigen3::Eigen
   PRIVATE_DEPS pcl_io pcl_common PNG::PNG yaml-cpp)
 target_include_directories(sqgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
@@ -19,5 +19,5 @@ sqgrasp_test(depth_io_test
   DEPS sqgrasp::perception PNG::PNG)
 
 sqgrasp_test(segmentation_test
-  SOURCES segmentation_test.cc segmentation_score_test.cc
+  SOURCES segmentation_test.cc segmentation_score_test.cc point_cloud_test.cc
   DEPS sqgrasp::perception sqgrasp::synthetic)

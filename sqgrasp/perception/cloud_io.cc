@@ -748,20 +748,20 @@ std::string EncodePcd(const std::vector<OutputField>& fields, std::uint32_t widt
 }
 
 void CheckLabelCount(const std::string& input_path, std::size_t num_labels,
-                     std::uint64_t num_file_points) {
-  if (num_labels != num_file_points) {
+                     std::uint64_t num_source_points) {
+  if (num_labels != num_source_points) {
     FailWrite("got " + std::to_string(num_labels) + " labels for '" + input_path + "', which has " +
-              std::to_string(num_file_points) +
+              std::to_string(num_source_points) +
               " points (NaN ones included); pass one label per file point, row-major.");
   }
 }
 
 // The output of a depth image: x y z (NaN for invalid pixels) and the label.
-std::string EncodeDepthImage(const LoadedCloud& cloud, const std::vector<std::uint32_t>& labels) {
+std::string EncodeDepthImage(const PointCloud& cloud, const std::vector<std::uint32_t>& labels) {
   const std::vector<OutputField> fields = {
       {"x", 'F', 4, 1, 0}, {"y", 'F', 4, 1, 0}, {"z", 'F', 4, 1, 0}, {"label", 'U', 4, 1, 0}};
   constexpr std::size_t kRecordBytes = 16;
-  std::vector<float> xyz(3 * static_cast<std::size_t>(cloud.num_file_points),
+  std::vector<float> xyz(3 * static_cast<std::size_t>(cloud.num_source_points),
                          std::numeric_limits<float>::quiet_NaN());
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     for (int axis = 0; axis < 3; ++axis) {
@@ -769,7 +769,7 @@ std::string EncodeDepthImage(const LoadedCloud& cloud, const std::vector<std::ui
           static_cast<float>(cloud.points[i][axis]);
     }
   }
-  std::vector<char> data(kRecordBytes * static_cast<std::size_t>(cloud.num_file_points));
+  std::vector<char> data(kRecordBytes * static_cast<std::size_t>(cloud.num_source_points));
   for (std::size_t i = 0; i < labels.size(); ++i) {
     std::memcpy(&data[kRecordBytes * i], &xyz[3 * i], 12);
     std::memcpy(&data[kRecordBytes * i + 12], &labels[i], 4);
@@ -825,7 +825,7 @@ std::string EncodeCloud(const std::string& input_path, const RawCloud& raw,
 
 }  // namespace
 
-LoadedCloud ReadPointCloud(const std::string& path) {
+PointCloud ReadPointCloud(const std::string& path) {
   const RawCloud raw = ReadRawCloud(path);
   const pcl::PCLPointCloud2& cloud = raw.blob;
   const CoordinateField x_field = FindCoordinate(path, cloud, "x");
@@ -834,10 +834,10 @@ LoadedCloud ReadPointCloud(const std::string& path) {
   const pcl::PCLPointField* label_field = FindLabelField(path, cloud);
   const pcl::PCLPointField* colour_field = FindColourField(path, cloud);
 
-  LoadedCloud loaded;
+  PointCloud loaded;
   loaded.width = static_cast<int>(cloud.width);
   loaded.height = static_cast<int>(cloud.height);
-  loaded.num_file_points = loaded.width * loaded.height;
+  loaded.num_source_points = loaded.width * loaded.height;
   loaded.sensor_origin = raw.origin.head<3>().cast<double>();
   if (!loaded.sensor_origin.allFinite()) {
     Fail(path,
@@ -845,10 +845,10 @@ LoadedCloud ReadPointCloud(const std::string& path) {
          "origin explicitly.");
   }
 
-  loaded.points.reserve(loaded.num_file_points);
-  loaded.source_indices.reserve(loaded.num_file_points);
-  if (label_field != nullptr) loaded.labels.reserve(loaded.num_file_points);
-  if (colour_field != nullptr) loaded.rgb.reserve(loaded.num_file_points);
+  loaded.points.reserve(loaded.num_source_points);
+  loaded.source_indices.reserve(loaded.num_source_points);
+  if (label_field != nullptr) loaded.labels.reserve(loaded.num_source_points);
+  if (colour_field != nullptr) loaded.rgb.reserve(loaded.num_source_points);
   Eigen::Vector3d min_corner = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d max_corner = -min_corner;
   for (std::uint32_t row = 0; row < cloud.height; ++row) {
@@ -881,7 +881,7 @@ LoadedCloud ReadPointCloud(const std::string& path) {
   }
 
   if (loaded.points.empty()) {
-    Fail(path, "has no finite point (" + std::to_string(loaded.num_file_points) +
+    Fail(path, "has no finite point (" + std::to_string(loaded.num_source_points) +
                    " points, all NaN or infinite); pass a cloud with valid x, y, z values.");
   }
   const double extent_m = (max_corner - min_corner).maxCoeff();
@@ -908,14 +908,14 @@ void WriteLabelledCloud(const std::string& input_path,
   }
   std::string bytes;
   if (is_png) {
-    LoadedCloud cloud;
+    PointCloud cloud;
     try {
       cloud = ReadDepthImage(input_path, intrinsics_path);
     } catch (const std::invalid_argument& error) {
       RethrowAsWriteError(error);
     }
     CheckLabelCount(input_path, labels_per_file_point.size(),
-                    static_cast<std::uint64_t>(cloud.num_file_points));
+                    static_cast<std::uint64_t>(cloud.num_source_points));
     bytes = EncodeDepthImage(cloud, labels_per_file_point);
   } else {
     RawCloud raw;

@@ -1,33 +1,12 @@
 #pragma once
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace sqgrasp {
+#include "sqgrasp/perception/point_cloud.h"
 
-/// A cloud read from disk, in the file's own frame (metres).
-struct LoadedCloud {
-  /// Finite points only, in file order.
-  std::vector<Eigen::Vector3d> points;
-  /// For each kept point, its index in the file (row-major for organised clouds).
-  std::vector<int> source_indices;
-  /// Points in the file, including non-finite ones.
-  int num_file_points = 0;
-  /// Organised size (height 1 for unorganised clouds).
-  int width = 0;
-  int height = 0;
-  /// Sensor origin: the PCD VIEWPOINT translation (its rotation is ignored,
-  /// DESIGN.md §2); zero for PLY.
-  Eigen::Vector3d sensor_origin = Eigen::Vector3d::Zero();
-  /// The file's `label` field, one per kept point; empty when the file has
-  /// none. For evaluation only: segmentation never reads it (DESIGN.md §3).
-  std::vector<std::uint32_t> labels;
-  /// Colour per kept point packed as 0x00RRGGBB (from a PCD `rgb`/`rgba`
-  /// field or PLY red/green/blue); empty when the file has no colour.
-  std::vector<std::uint32_t> rgb;
-};
+namespace sqgrasp {
 
 /// Reads a PCD (ascii, binary, binary_compressed; organised or not; fields in
 /// any order; float or double coordinates) or PLY file with PCL's I/O,
@@ -41,7 +20,7 @@ struct LoadedCloud {
 /// unreadable, malformed or truncated, has no x/y/z fields, has a negative
 /// or fractional label or an unsupported colour field, has no finite point,
 /// or looks like millimetres (extent over 50 m).
-LoadedCloud ReadPointCloud(const std::string& path);
+PointCloud ReadPointCloud(const std::string& path);
 
 /// Writes the cloud at `input_path` again as a binary PCD at `output_path`:
 /// the same points in the same order with the same WIDTH x HEIGHT and

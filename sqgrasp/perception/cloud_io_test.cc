@@ -86,9 +86,9 @@ TEST_F(CloudIoTest, ReadsAsciiBinaryAndCompressedPcdAlike) {
 
   for (const std::string& path : {ascii, binary, compressed}) {
     SCOPED_TRACE(path);
-    const LoadedCloud loaded = ReadPointCloud(path);
+    const PointCloud loaded = ReadPointCloud(path);
     ASSERT_EQ(loaded.points.size(), cloud.size());
-    EXPECT_EQ(loaded.num_file_points, static_cast<int>(cloud.size()));
+    EXPECT_EQ(loaded.num_source_points, static_cast<int>(cloud.size()));
     EXPECT_EQ(loaded.width, static_cast<int>(cloud.size()));
     EXPECT_EQ(loaded.height, 1);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -118,10 +118,10 @@ TEST_F(CloudIoTest, SkipsNanPointsAndKeepsOrganisedIndices) {
     SCOPED_TRACE(binary ? "binary" : "ascii");
     const std::string path = PathOf(binary ? "organised_bin.pcd" : "organised_ascii.pcd");
     ASSERT_EQ(pcl::io::savePCDFile(path, cloud, binary), 0);
-    const LoadedCloud loaded = ReadPointCloud(path);
+    const PointCloud loaded = ReadPointCloud(path);
     EXPECT_EQ(loaded.width, 4);
     EXPECT_EQ(loaded.height, 3);
-    EXPECT_EQ(loaded.num_file_points, 12);
+    EXPECT_EQ(loaded.num_source_points, 12);
     EXPECT_THAT(loaded.source_indices, ::testing::ElementsAre(0, 2, 3, 4, 5, 6, 9, 10, 11));
     ASSERT_EQ(loaded.points.size(), 9u);
     // Index 6 is (col 2, row 1).
@@ -167,7 +167,7 @@ TEST_F(CloudIoTest, ReadsDoubleFieldsInAnyOrderAndOffset) {
   ASSERT_EQ(writer.writeBinaryCompressed(compressed, blob), 0);
   for (const std::string& path : {binary, compressed}) {
     SCOPED_TRACE(path);
-    const LoadedCloud loaded = ReadPointCloud(path);
+    const PointCloud loaded = ReadPointCloud(path);
     ASSERT_EQ(loaded.points.size(), 3u);
     for (int i = 0; i < 3; ++i) {
       // Doubles survive exactly: they are never narrowed to float.
@@ -202,7 +202,7 @@ TEST_F(CloudIoTest, CarriesColourAndLabelPerKeptPoint) {
     SCOPED_TRACE(encoding);
     const std::string path = PathOf("rgbl.pcd");
     ASSERT_EQ(SaveAs(path, cloud, encoding), 0);
-    const LoadedCloud loaded = ReadPointCloud(path);
+    const PointCloud loaded = ReadPointCloud(path);
     ASSERT_EQ(loaded.points.size(), 11u);
     ASSERT_EQ(loaded.labels.size(), loaded.points.size());
     ASSERT_EQ(loaded.rgb.size(), loaded.points.size());
@@ -219,7 +219,7 @@ TEST_F(CloudIoTest, CarriesColourAndLabelPerKeptPoint) {
 TEST_F(CloudIoTest, LeavesLabelsAndColourEmptyWithoutThoseFields) {
   const std::string path = PathOf("xyz.pcd");
   ASSERT_EQ(pcl::io::savePCDFileBinary(path, SmallCloud()), 0);
-  const LoadedCloud loaded = ReadPointCloud(path);
+  const PointCloud loaded = ReadPointCloud(path);
   EXPECT_EQ(loaded.points.size(), 20u);
   EXPECT_TRUE(loaded.labels.empty());
   EXPECT_TRUE(loaded.rgb.empty());
@@ -249,7 +249,7 @@ TEST_F(CloudIoTest, ReadsLabelsOfAnyIntegerTypeAndIntegralFloats) {
   };
   for (const auto& [size, type, value, expected] : cases) {
     SCOPED_TRACE(type + size + " " + value);
-    const LoadedCloud loaded =
+    const PointCloud loaded =
         ReadPointCloud(WriteText("label.pcd", PcdWithField("label", size, type, value)));
     EXPECT_THAT(loaded.labels, ::testing::ElementsAre(expected, expected));
   }
@@ -283,7 +283,7 @@ TEST_F(CloudIoTest, ReadsPackedColourAsFloatOrIntegerAndDropsAlpha) {
   for (const auto& [name, type] : std::vector<std::pair<std::string, std::string>>{
            {"rgb", "U"}, {"rgb", "I"}, {"rgba", "U"}}) {
     SCOPED_TRACE(name + " " + type);
-    const LoadedCloud loaded =
+    const PointCloud loaded =
         ReadPointCloud(WriteText("colour.pcd", PcdWithField(name, "4", type, "305419896")));
     EXPECT_THAT(loaded.rgb, ::testing::ElementsAre(0x345678u, 0x345678u));
   }
@@ -304,7 +304,7 @@ TEST_F(CloudIoTest, ReadsPlyColourAlphaAndLabel) {
       WriteText("rgb.ply", header +
                                "property int label\nend_header\n0 0 1 255 128 1 4\n"
                                "nan 0 1 1 2 3 5\n0.1 0 1 10 20 30 6\n");
-  const LoadedCloud loaded = ReadPointCloud(rgb);
+  const PointCloud loaded = ReadPointCloud(rgb);
   EXPECT_THAT(loaded.rgb, ::testing::ElementsAre(0xFF8001u, 0x0A141Eu));
   EXPECT_THAT(loaded.labels, ::testing::ElementsAre(4u, 6u));
   EXPECT_THAT(loaded.source_indices, ::testing::ElementsAre(0, 2));
@@ -333,7 +333,7 @@ TEST_F(CloudIoTest, SkipsInfinitePointsLikeNan) {
     SCOPED_TRACE(encoding);
     const std::string path = PathOf("inf.pcd");
     ASSERT_EQ(SaveAs(path, cloud, encoding), 0);
-    const LoadedCloud loaded = ReadPointCloud(path);
+    const PointCloud loaded = ReadPointCloud(path);
     EXPECT_THAT(loaded.source_indices, ::testing::ElementsAre(0, 2, 5));
     EXPECT_THAT(loaded.labels, ::testing::ElementsAre(10u, 12u, 15u));
   }
@@ -362,7 +362,7 @@ TEST_F(CloudIoTest, TakesViewpointTranslationAndIgnoresItsRotation) {
   const std::string path = PathOf("viewpoint.pcd");
   ASSERT_EQ(pcl::io::savePCDFileASCII(path, cloud), 0);
 
-  const LoadedCloud loaded = ReadPointCloud(path);
+  const PointCloud loaded = ReadPointCloud(path);
   EXPECT_TRUE(loaded.sensor_origin.isApprox(Eigen::Vector3d(0.1, -0.2, 0.3), 1e-6));
   ASSERT_EQ(loaded.points.size(), cloud.size());
   EXPECT_NEAR(loaded.points[5].x(), cloud[5].x, 1e-6);
@@ -378,7 +378,7 @@ TEST_F(CloudIoTest, ReadsAsciiAndBinaryPly) {
   ASSERT_EQ(pcl::io::savePLYFileBinary(binary, cloud), 0);
   for (const std::string& path : {ascii, binary}) {
     SCOPED_TRACE(path);
-    const LoadedCloud loaded = ReadPointCloud(path);
+    const PointCloud loaded = ReadPointCloud(path);
     ASSERT_EQ(loaded.points.size(), cloud.size());
     EXPECT_NEAR(loaded.points[19].z(), cloud[19].z, 1e-5);
     EXPECT_TRUE(loaded.sensor_origin.isZero());
@@ -400,7 +400,7 @@ TEST_F(CloudIoTest, ReadsOrganisedPlyWithCameraOrRangeGrid) {
   ASSERT_THAT(ReadBytes(range_grid), HasSubstr("element range_grid 6"));
   for (const std::string& path : {camera, range_grid}) {
     SCOPED_TRACE(path);
-    const LoadedCloud loaded = ReadPointCloud(path);
+    const PointCloud loaded = ReadPointCloud(path);
     EXPECT_EQ(loaded.width, 3);
     EXPECT_EQ(loaded.height, 2);
     EXPECT_THAT(loaded.source_indices, ::testing::ElementsAre(0, 2, 3, 4, 5));
@@ -659,7 +659,7 @@ TEST_F(CloudIoTest, ThrowsForPlyColourChannelsPclCannotPack) {
   // Non-uchar channels are plain fields, not colour.
   const std::string floats = WriteText(
       "float_colour.ply", head + "property float green\nend_header\n0 0 1 0.5\n0.1 0 1 0.5\n");
-  const LoadedCloud loaded = ReadPointCloud(floats);
+  const PointCloud loaded = ReadPointCloud(floats);
   EXPECT_EQ(loaded.points.size(), 2u);
   EXPECT_TRUE(loaded.rgb.empty());
 }
@@ -731,7 +731,7 @@ TEST_F(CloudIoTest, ThrowsWhenTheFieldLayoutChangesAfterPoints) {
                                 data),
                   "POINTS comes before the last of FIELDS, SIZE and COUNT");
   // Without SIZE, TYPE and COUNT (old files) fields default to float.
-  const LoadedCloud loaded = ReadPointCloud(WriteText(
+  const PointCloud loaded = ReadPointCloud(WriteText(
       "old.pcd", "FIELDS x y z\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 1\n0.1 0 1\n"));
   EXPECT_EQ(loaded.points.size(), 2u);
 }
@@ -765,12 +765,12 @@ std::string FieldNamesOf(const pcl::PCLPointCloud2& blob) {
 
 // Expects that `path` reads back with the points, order and size of `input`,
 // the colour of `input` and `labels` per file point.
-void ExpectLabelledCopy(const LoadedCloud& input, const std::string& path,
+void ExpectLabelledCopy(const PointCloud& input, const std::string& path,
                         const std::vector<std::uint32_t>& labels) {
-  const LoadedCloud output = ReadPointCloud(path);
+  const PointCloud output = ReadPointCloud(path);
   EXPECT_EQ(output.width, input.width);
   EXPECT_EQ(output.height, input.height);
-  EXPECT_EQ(output.num_file_points, input.num_file_points);
+  EXPECT_EQ(output.num_source_points, input.num_source_points);
   EXPECT_EQ(output.source_indices, input.source_indices);
   EXPECT_EQ(output.points, input.points);
   EXPECT_EQ(output.rgb, input.rgb);
@@ -825,7 +825,7 @@ TEST_F(CloudIoTest, WriteLabelledCloudRoundTripsAnOrganisedCloudWithNans) {
   const std::vector<std::uint32_t> labels = SomeLabels(12);
   const std::string output = PathOf("labelled.pcd");
   WriteLabelledCloud(input, labels, output);
-  const LoadedCloud read_input = ReadPointCloud(input);
+  const PointCloud read_input = ReadPointCloud(input);
   ASSERT_EQ(read_input.points.size(), 10u);
   ExpectLabelledCopy(read_input, output, labels);
 
@@ -851,7 +851,7 @@ TEST_F(CloudIoTest, WriteLabelledCloudRoundTripsPlyAndDoubleCoordinates) {
   const std::vector<std::uint32_t> labels = {5, 6, 7, 8};
   const std::string output = PathOf("ply_labelled.pcd");
   WriteLabelledCloud(ply, labels, output);
-  const LoadedCloud input = ReadPointCloud(ply);
+  const PointCloud input = ReadPointCloud(ply);
   ASSERT_EQ(input.points.size(), 2u);
   EXPECT_EQ(input.points[0].x(), 0.123456789012);
   ExpectLabelledCopy(input, output, labels);
@@ -924,10 +924,10 @@ TEST(CloudIoSharedDataTest, ReadsKrylonScan) {
     GTEST_SKIP() << "shared data not found at " << path
                  << " (expected ../shared/data beside the project root)";
   }
-  const LoadedCloud loaded = ReadPointCloud(path);
+  const PointCloud loaded = ReadPointCloud(path);
   EXPECT_GT(loaded.points.size(), 1000u);
   EXPECT_EQ(loaded.points.size(), loaded.source_indices.size());
-  EXPECT_LE(static_cast<int>(loaded.points.size()), loaded.num_file_points);
+  EXPECT_LE(static_cast<int>(loaded.points.size()), loaded.num_source_points);
   for (const Eigen::Vector3d& p : loaded.points) {
     ASSERT_TRUE(p.allFinite());
     // A spray can around the origin: well within half a metre.
@@ -948,7 +948,7 @@ std::string SharedPath(const std::string& relative) {
 TEST(CloudIoSharedDataTest, ReadsColourOfARealScan) {
   const std::string path = SharedPath("scans/table_scene_mug_stereo_textured.pcd");
   SKIP_WITHOUT_SHARED_DATA(path);
-  const LoadedCloud loaded = ReadPointCloud(path);
+  const PointCloud loaded = ReadPointCloud(path);
   EXPECT_EQ(loaded.width, 640);
   EXPECT_EQ(loaded.height, 480);
   ASSERT_EQ(loaded.rgb.size(), loaded.points.size());
@@ -961,7 +961,7 @@ TEST(CloudIoSharedDataTest, ReadsColourOfARealScan) {
 TEST(CloudIoSharedDataTest, ReadsGroundTruthLabelsOfAnOsdScene) {
   const std::string path = SharedPath("mosd/learn/learn0.pcd");
   SKIP_WITHOUT_SHARED_DATA(path);
-  const LoadedCloud loaded = ReadPointCloud(path);
+  const PointCloud loaded = ReadPointCloud(path);
   ASSERT_EQ(loaded.labels.size(), loaded.points.size());
   ASSERT_EQ(loaded.rgb.size(), loaded.points.size());
   const std::set<std::uint32_t> labels(loaded.labels.begin(), loaded.labels.end());
@@ -977,8 +977,8 @@ TEST(CloudIoSharedDataTest, WriteLabelledCloudRoundTripsARealScan) {
       fs::temp_directory_path() / ("sqgrasp_cloud_io_real_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string output = (dir / "labelled.pcd").string();
-  const LoadedCloud input = ReadPointCloud(path);
-  const std::vector<std::uint32_t> labels = SomeLabels(input.num_file_points);
+  const PointCloud input = ReadPointCloud(path);
+  const std::vector<std::uint32_t> labels = SomeLabels(input.num_source_points);
   WriteLabelledCloud(path, labels, output);
   ExpectLabelledCopy(input, output, labels);
   fs::remove_all(dir);

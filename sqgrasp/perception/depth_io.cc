@@ -298,14 +298,14 @@ DepthIntrinsics ReadDepthIntrinsics(const std::string& yaml_path) {
   return intrinsics;
 }
 
-LoadedCloud ReadDepthImage(const std::string& png_path, const std::string& intrinsics_path) {
+PointCloud ReadDepthImage(const std::string& png_path, const std::string& intrinsics_path) {
   const DepthIntrinsics intrinsics = ReadDepthIntrinsics(intrinsics_path);
   const std::vector<std::uint16_t> depth = ReadPng(png_path, intrinsics);
 
-  LoadedCloud cloud;
+  PointCloud cloud;
   cloud.width = intrinsics.camera.width;
   cloud.height = intrinsics.camera.height;
-  cloud.num_file_points = intrinsics.camera.width * intrinsics.camera.height;
+  cloud.num_source_points = intrinsics.camera.width * intrinsics.camera.height;
   Eigen::Vector3d min_corner = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d max_corner = -min_corner;
   for (int v = 0; v < intrinsics.camera.height; ++v) {
@@ -336,7 +336,7 @@ LoadedCloud ReadDepthImage(const std::string& png_path, const std::string& intri
   return cloud;
 }
 
-LoadedCloud ReadCloudInput(const std::string& path, const std::string& intrinsics_path) {
+PointCloud ReadCloudInput(const std::string& path, const std::string& intrinsics_path) {
   const bool is_png = internal::LowercaseExtension(path) == ".png";
   if (is_png && intrinsics_path.empty()) {
     Fail("ReadCloudInput", path,

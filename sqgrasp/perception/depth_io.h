@@ -37,13 +37,13 @@ DepthIntrinsics ReadDepthIntrinsics(const std::string& yaml_path);
 /// corrupt or truncated, is not 16-bit grayscale, its size differs from the
 /// intrinsics', every pixel is zero, or the cloud spans over 50 m (a wrong
 /// depth_scale).
-LoadedCloud ReadDepthImage(const std::string& png_path, const std::string& intrinsics_path);
+PointCloud ReadDepthImage(const std::string& png_path, const std::string& intrinsics_path);
 
 /// Reads any supported input: a `.png` depth image (then `intrinsics_path` is
 /// required) with ReadDepthImage(), anything else with ReadPointCloud() (then
 /// `intrinsics_path` must be empty).
 /// @throws std::invalid_argument as those functions do, and when the
 /// intrinsics are missing for a PNG or given for a PCD/PLY file.
-LoadedCloud ReadCloudInput(const std::string& path, const std::string& intrinsics_path = "");
+PointCloud ReadCloudInput(const std::string& path, const std::string& intrinsics_path = "");
 
 }  // namespace sqgrasp

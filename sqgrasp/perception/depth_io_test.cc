@@ -75,10 +75,10 @@ void ExpectInvalid(Read read, const std::vector<std::string>& parts) {
 
 TEST_F(DepthIoTest, BackProjectsPixelCentresWithThePinholeModel) {
   WriteSample();
-  const LoadedCloud cloud = ReadDepthImage(png_, yaml_);
+  const PointCloud cloud = ReadDepthImage(png_, yaml_);
   EXPECT_EQ(cloud.width, 4);
   EXPECT_EQ(cloud.height, 3);
-  EXPECT_EQ(cloud.num_file_points, 12);
+  EXPECT_EQ(cloud.num_source_points, 12);
   EXPECT_TRUE(cloud.sensor_origin.isZero());
   EXPECT_TRUE(cloud.labels.empty());
   EXPECT_TRUE(cloud.rgb.empty());
@@ -105,8 +105,8 @@ TEST_F(DepthIoTest, ReadsInterlacedPngAlike) {
   WriteSample();
   const std::string interlaced = PathOf("interlaced.png");
   WritePng(interlaced, 4, 3, SampleDepth(), 16, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_ADAM7);
-  const LoadedCloud expected = ReadDepthImage(png_, yaml_);
-  const LoadedCloud actual = ReadDepthImage(interlaced, yaml_);
+  const PointCloud expected = ReadDepthImage(png_, yaml_);
+  const PointCloud actual = ReadDepthImage(interlaced, yaml_);
   EXPECT_EQ(actual.source_indices, expected.source_indices);
   EXPECT_EQ(actual.points, expected.points);
 }
@@ -225,7 +225,7 @@ TEST_F(DepthIoTest, RejectsMissingFiles) {
 
 TEST_F(DepthIoTest, ReadCloudInputDispatchesOnTheExtension) {
   WriteSample();
-  const LoadedCloud depth = ReadCloudInput(png_, yaml_);
+  const PointCloud depth = ReadCloudInput(png_, yaml_);
   EXPECT_EQ(depth.points, ReadDepthImage(png_, yaml_).points);
   ExpectInvalid([&] { ReadCloudInput(png_); }, {"ReadCloudInput()", png_, "intrinsics YAML"});
 
@@ -247,11 +247,11 @@ TEST_F(DepthIoTest, WriteLabelledCloudRoundTripsADepthImage) {
   const std::string output = PathOf("labelled.pcd");
   WriteLabelledCloud(png_, labels, output, yaml_);
 
-  const LoadedCloud depth = ReadDepthImage(png_, yaml_);
-  const LoadedCloud written = ReadPointCloud(output);
+  const PointCloud depth = ReadDepthImage(png_, yaml_);
+  const PointCloud written = ReadPointCloud(output);
   EXPECT_EQ(written.width, 4);
   EXPECT_EQ(written.height, 3);
-  EXPECT_EQ(written.num_file_points, 12);
+  EXPECT_EQ(written.num_source_points, 12);
   // Invalid pixels are NaN, so the same points survive in the same order.
   EXPECT_EQ(written.source_indices, depth.source_indices);
   ASSERT_EQ(written.points.size(), depth.points.size());

@@ -195,7 +195,7 @@ struct VoxelGrid {
   std::vector<int> cell_of_point;
 };
 
-VoxelGrid Voxelize(const std::vector<Eigen::Vector3d>& points, const std::optional<CropBox>& crop,
+VoxelGrid Voxelize(Span<const Eigen::Vector3d> points, const std::optional<CropBox>& crop,
                    double voxel_size) {
   VoxelGrid grid;
   grid.cell_of_point.assign(points.size(), -1);
@@ -532,8 +532,15 @@ void SegmentationOptions::Validate() const {
 Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
                           const Eigen::Vector3d& sensor_origin,
                           const SegmentationOptions& options) {
+  return SegmentScene(CloudView(points, sensor_origin), options);
+}
+
+Segmentation SegmentScene(const CloudView& cloud, const SegmentationOptions& options) {
   const Stopwatch stopwatch;
   options.Validate();
+  cloud.Validate("SegmentScene()");
+  const Span<const Eigen::Vector3d> points = cloud.points;
+  const Eigen::Vector3d& sensor_origin = cloud.sensor_origin;
   // Cell coordinates must fit PackCell's 21 bits per axis at the finest cell.
   const double finest_cell = std::min({options.voxel_size_m, options.table_patch_gap_m,
                                        options.cluster_tolerance_m, options.normal_radius_m});
@@ -705,18 +712,18 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
 
 std::vector<std::uint32_t> LabelsPerFilePoint(const std::vector<std::uint32_t>& labels,
                                               const std::vector<int>& source_indices,
-                                              int num_file_points) {
+                                              int num_source_points) {
   if (labels.size() != source_indices.size()) {
     throw std::invalid_argument("LabelsPerFilePoint(): " + std::to_string(labels.size()) +
                                 " labels for " + std::to_string(source_indices.size()) +
                                 " points; pass one label per point.");
   }
-  std::vector<std::uint32_t> file_labels(std::max(num_file_points, 0), kBackgroundLabel);
+  std::vector<std::uint32_t> file_labels(std::max(num_source_points, 0), kBackgroundLabel);
   for (size_t i = 0; i < labels.size(); ++i) {
     const int index = source_indices[i];
-    if (index < 0 || index >= num_file_points) {
+    if (index < 0 || index >= num_source_points) {
       throw std::invalid_argument("LabelsPerFilePoint(): source index " + std::to_string(index) +
-                                  " is outside the file's " + std::to_string(num_file_points) +
+                                  " is outside the file's " + std::to_string(num_source_points) +
                                   " points.");
     }
     file_labels[index] = labels[i];

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sqgrasp/geometry/plane.h"
+#include "sqgrasp/perception/point_cloud.h"
 
 namespace sqgrasp {
 
@@ -141,10 +142,15 @@ struct Segmentation {
 };
 
 /// Finds the table and the objects on it (thesis ch. 2.5–2.7, 5.3.1). Works the
-/// same for organised and unorganised clouds (the grid structure is not used).
-/// `sensor_origin` (cloud frame) orients the table normal and the surface
-/// normals. Deterministic for given points, options and seed.
-/// @throws std::invalid_argument for invalid options or non-finite points.
+/// same for organised and unorganised clouds (the grid and the colours are
+/// not used yet). The cloud's sensor origin orients the table normal and the
+/// surface normals. Labels are one per cloud point. Deterministic for given
+/// points, options and seed.
+/// @throws std::invalid_argument for invalid options, an inconsistent cloud
+/// (CloudView::Validate()) or non-finite points.
+Segmentation SegmentScene(const CloudView& cloud, const SegmentationOptions& options = {});
+
+/// The same for bare points, `sensor_origin` in their frame.
 Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
                           const Eigen::Vector3d& sensor_origin,
                           const SegmentationOptions& options = {});
@@ -154,6 +160,6 @@ Segmentation SegmentScene(const std::vector<Eigen::Vector3d>& points,
 /// @throws std::invalid_argument when sizes disagree or an index is out of range.
 std::vector<std::uint32_t> LabelsPerFilePoint(const std::vector<std::uint32_t>& labels,
                                               const std::vector<int>& source_indices,
-                                              int num_file_points);
+                                              int num_source_points);
 
 }  // namespace sqgrasp

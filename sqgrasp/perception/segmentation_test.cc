@@ -212,7 +212,7 @@ TEST(SegmentScene, SixPackTouchingModeCutsWhatEuclideanKeepsWhole) {
   const std::string path =
       std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/region_growing_rgb_tutorial.pcd";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
-  const LoadedCloud cloud = ReadPointCloud(path);
+  const PointCloud cloud = ReadPointCloud(path);
   SegmentationOptions options;
   // The tabletop workspace: the room behind the table is cut away.
   options.crop_box = CropBox{Vector3d(-1.0, -1.0, 0.0), Vector3d(1.0, 1.0, 1.4)};

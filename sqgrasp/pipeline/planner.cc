@@ -18,7 +18,7 @@ namespace {
 
 // Obstacle points: one centroid per occupied voxel of every non-table input
 // point above the table and near the objects.
-std::vector<Eigen::Vector3d> ObstaclePoints(const std::vector<Eigen::Vector3d>& points,
+std::vector<Eigen::Vector3d> ObstaclePoints(Span<const Eigen::Vector3d> points,
                                             const Segmentation& segmentation,
                                             const PlannerOptions& options) {
   std::vector<Eigen::Vector3d> obstacles;
@@ -130,9 +130,15 @@ Planner::Planner(PlannerOptions options) : options_(std::move(options)) { option
 
 PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
                          const Eigen::Vector3d& sensor_origin) const {
+  return Plan(CloudView(points, sensor_origin));
+}
+
+PlanResult Planner::Plan(const CloudView& cloud) const {
+  const Span<const Eigen::Vector3d> points = cloud.points;
+  const Eigen::Vector3d& sensor_origin = cloud.sensor_origin;
   const Stopwatch stopwatch;
   PlanResult result;
-  result.scene = FitScene(points, sensor_origin, options_.scene);
+  result.scene = FitScene(cloud, options_.scene);
   const Stopwatch::Clock::time_point fitted = Stopwatch::Clock::now();
   const std::vector<SceneObjectFit>& fits = result.scene.objects;
   result.objects.resize(fits.size());
@@ -208,8 +214,12 @@ PlanResult Planner::Plan(const std::vector<Eigen::Vector3d>& points,
 
 NextPick Planner::PlanNext(const std::vector<Eigen::Vector3d>& points,
                            const Eigen::Vector3d& sensor_origin) const {
+  return PlanNext(CloudView(points, sensor_origin));
+}
+
+NextPick Planner::PlanNext(const CloudView& cloud) const {
   NextPick next;
-  next.plan = Plan(points, sensor_origin);
+  next.plan = Plan(cloud);
   if (!next.plan.scene.segmentation.table) {
     next.reason = "no table found: " + next.plan.scene.segmentation.message;
   } else if (next.plan.objects.empty()) {

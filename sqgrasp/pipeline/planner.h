@@ -102,13 +102,18 @@ class Planner {
 
   const PlannerOptions& options() const { return options_; }
 
-  /// `points` and `sensor_origin` in the cloud's frame (camera C).
-  /// @throws std::invalid_argument for non-finite points.
+  /// Plans on a cloud in the camera frame C (its sensor origin the camera
+  /// centre); the result is in the same frame.
+  /// @throws std::invalid_argument for an inconsistent cloud or non-finite
+  /// points.
+  PlanResult Plan(const CloudView& cloud) const;
+  /// The same for bare points, `sensor_origin` in their frame.
   PlanResult Plan(const std::vector<Eigen::Vector3d>& points,
                   const Eigen::Vector3d& sensor_origin) const;
 
   /// Plan(), then the best grasp of the best object: one step of clearing a
   /// table (pick it, take a new view, call again).
+  NextPick PlanNext(const CloudView& cloud) const;
   NextPick PlanNext(const std::vector<Eigen::Vector3d>& points,
                     const Eigen::Vector3d& sensor_origin) const;
 

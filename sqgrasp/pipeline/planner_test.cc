@@ -171,7 +171,7 @@ void CheckScanGrasps(const std::string& file, std::optional<CropBox> crop, int m
                      int min_graspable, double max_opening_m = 0.08) {
   const std::string path = std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/" + file;
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
-  const LoadedCloud cloud = ReadPointCloud(path);
+  const PointCloud cloud = ReadPointCloud(path);
   PlannerOptions options;
   options.gripper.max_opening_m = max_opening_m;
   options.scene.segmentation.crop_box = crop;

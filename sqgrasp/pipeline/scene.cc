@@ -31,10 +31,16 @@ void SceneOptions::Validate() const {
 
 SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
                      const Eigen::Vector3d& sensor_origin, const SceneOptions& options) {
+  return FitScene(CloudView(points, sensor_origin), options);
+}
+
+SceneResult FitScene(const CloudView& cloud, const SceneOptions& options) {
   options.Validate();
   const Stopwatch stopwatch;
+  const Span<const Eigen::Vector3d> points = cloud.points;
+  const Eigen::Vector3d& sensor_origin = cloud.sensor_origin;
   SceneResult result;
-  result.segmentation = SegmentScene(points, sensor_origin, options.segmentation);
+  result.segmentation = SegmentScene(cloud, options.segmentation);
   const Stopwatch::Clock::time_point segmented = Stopwatch::Clock::now();
 
   const std::vector<SceneObject>& objects = result.segmentation.objects;

@@ -54,8 +54,13 @@ struct SceneResult {
 
 /// Segments the scene and fits every object with the detected table as the
 /// support plane (table-aligned pose, rest-on-table constraint, mirroring),
-/// the objects in parallel. A scene without a table gives no objects.
-/// @throws std::invalid_argument for invalid options or non-finite points.
+/// the objects in parallel. A scene without a table gives no objects. The
+/// cloud's sensor origin is the camera centre.
+/// @throws std::invalid_argument for invalid options, an inconsistent cloud
+/// or non-finite points.
+SceneResult FitScene(const CloudView& cloud, const SceneOptions& options = {});
+
+/// The same for bare points, `sensor_origin` in their frame.
 SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,
                      const Eigen::Vector3d& sensor_origin, const SceneOptions& options = {});
 

@@ -93,7 +93,7 @@ TEST(FitScene, DepthImageOfThreeObjects) {
   test::WritePng(png, kWidth, kHeight, depth_mm);
   std::ofstream(yaml) << "width: 640\nheight: 480\nfx: 540\nfy: 540\ncx: 319.5\ncy: 239.5\n"
                          "depth_scale: 0.001\n";
-  const LoadedCloud cloud = ReadDepthImage(png, yaml);
+  const PointCloud cloud = ReadDepthImage(png, yaml);
   std::filesystem::remove_all(dir);
   ASSERT_EQ(cloud.width, kWidth);
   ASSERT_EQ(cloud.height, kHeight);
@@ -168,7 +168,7 @@ struct ScanCase {
 void CheckScan(const ScanCase& c) {
   const std::string path = std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/" + c.file;
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
-  const LoadedCloud cloud = ReadPointCloud(path);
+  const PointCloud cloud = ReadPointCloud(path);
   SceneOptions options;
   options.segmentation.mode = c.mode;
   options.segmentation.crop_box = c.crop;

@@ -16,13 +16,13 @@ if(NOT (embree_FOUND AND mujoco_FOUND AND SQGRASP_TINYXML_INCLUDE_DIR AND SQGRAS
   return()
 endif()
 
-# Embree, MuJoCo and TBB stay private: the public headers speak Eigen only.
-# The PCD writer uses perception's atomic file writer; the in-process planner
-# is pipeline's.
+# Embree, MuJoCo and TBB stay private: the public headers speak Eigen and
+# perception's PointCloud (a view as the pipeline's input); the in-process
+# planner is pipeline's.
 sqgrasp_module(sim
   SOURCES depth_renderer.cc object_set.cc physics.cc clutter_removal.cc
-  DEPS sqgrasp::geometry Eigen3::Eigen
-  PRIVATE_DEPS sqgrasp::perception sqgrasp::pipeline embree TBB::tbb mujoco::mujoco
+  DEPS sqgrasp::geometry sqgrasp::perception Eigen3::Eigen
+  PRIVATE_DEPS sqgrasp::pipeline embree TBB::tbb mujoco::mujoco
                ${SQGRASP_TINYXML_LIBRARY} ${SQGRASP_QHULL_LIBRARY} nlohmann_json::nlohmann_json)
 target_include_directories(sqgrasp_sim PRIVATE ${SQGRASP_TINYXML_INCLUDE_DIR})
 

@@ -23,19 +23,6 @@
 namespace sqgrasp::sim {
 namespace {
 
-// The view's valid points in the camera frame.
-std::vector<Eigen::Vector3d> ViewPoints(const DepthView& view) {
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(view.depth_m.size());
-  for (int v = 0; v < view.camera.intrinsics.height; ++v) {
-    for (int u = 0; u < view.camera.intrinsics.width; ++u) {
-      const Eigen::Vector3f p = view.PointAt(u, v);
-      if (p.allFinite()) points.push_back(p.cast<double>());
-    }
-  }
-  return points;
-}
-
 std::string PoseWords(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.linear());
   std::ostringstream out;
@@ -58,7 +45,7 @@ SimPlanner SqgraspPlanner() {
   auto planner = std::make_shared<const Planner>(PlannerOptions());
   return [planner](const PlannerInput& input) {
     const DepthView& view = *input.view;
-    const PlanResult plan = planner->Plan(ViewPoints(view), Eigen::Vector3d::Zero());
+    const PlanResult plan = planner->Plan(ViewCloud(view));
     std::vector<GraspProposal> proposals;
     for (std::size_t r = 0; r < plan.ranking.size(); ++r) {
       const Grasp& grasp = plan.RankedGraspAt(r);
@@ -71,10 +58,11 @@ SimPlanner SqgraspPlanner() {
 SimPlanner BaselinePlanner() {
   return [](const PlannerInput& input) {
     const DepthView& view = *input.view;
-    const std::vector<Eigen::Vector3d> points_C = ViewPoints(view);
+    const PointCloud cloud_C = ViewCloud(view);
+    const std::vector<Eigen::Vector3d>& points_C = cloud_C.points;
     std::vector<GraspProposal> proposals;
     if (points_C.empty()) return proposals;
-    const Segmentation segmentation = SegmentScene(points_C, Eigen::Vector3d::Zero());
+    const Segmentation segmentation = SegmentScene(cloud_C);
     for (const SceneObject& object : segmentation.objects) {
       // Centroid and horizontal spread in W.
       Eigen::Vector3d centroid = Eigen::Vector3d::Zero();

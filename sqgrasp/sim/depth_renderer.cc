@@ -461,6 +461,25 @@ DepthView DepthRenderer::Render(
   return view;
 }
 
+PointCloud ViewCloud(const DepthView& view) {
+  const int width = view.camera.intrinsics.width, height = view.camera.intrinsics.height;
+  PointCloud cloud;
+  cloud.width = width;
+  cloud.height = height;
+  cloud.num_source_points = width * height;
+  cloud.points.reserve(view.depth_m.size());
+  cloud.source_indices.reserve(view.depth_m.size());
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const Eigen::Vector3f p = view.PointAt(u, v);
+      if (!p.allFinite()) continue;
+      cloud.points.push_back(p.cast<double>());
+      cloud.source_indices.push_back(v * width + u);
+    }
+  }
+  return cloud;
+}
+
 void WriteViewPcd(const DepthView& view, const std::string& path) {
   const std::string caller = "WriteViewPcd('" + path + "')";
   view.camera.Validate();

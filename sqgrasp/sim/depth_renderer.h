@@ -9,6 +9,7 @@
 
 #include "sqgrasp/common/pinhole_camera.h"
 #include "sqgrasp/geometry/mesh.h"
+#include "sqgrasp/perception/point_cloud.h"
 
 namespace sqgrasp::sim {
 
@@ -102,6 +103,11 @@ class DepthRenderer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The view's returns as an organised cloud in the camera frame C (the
+/// pipeline's input): every pixel with a return, row by row, its pixel index
+/// v·width + u, the grid of the image, the sensor at the origin, no colour.
+PointCloud ViewCloud(const DepthView& view);
 
 /// Writes the view as an organised binary PCD (width × height, x y z float,
 /// NaN for no return) in the camera frame, VIEWPOINT at the origin. The file

@@ -405,10 +405,10 @@ TEST_F(WriteViewPcdTest, ReadsBackAsAnOrganisedCloudWithNansForNoReturn) {
   const DepthView view = RenderNoisySphere(renderer, sphere, 31);
   const std::string path = PathOf("view.pcd");
   WriteViewPcd(view, path);
-  const LoadedCloud cloud = ReadPointCloud(path);
+  const PointCloud cloud = ReadPointCloud(path);
   EXPECT_EQ(cloud.width, 640);
   EXPECT_EQ(cloud.height, 480);
-  EXPECT_EQ(cloud.num_file_points, 640 * 480);
+  EXPECT_EQ(cloud.num_source_points, 640 * 480);
   EXPECT_EQ(cloud.sensor_origin, Eigen::Vector3d::Zero());
   const int returns = CountReturns(view);
   ASSERT_GT(returns, 1000);

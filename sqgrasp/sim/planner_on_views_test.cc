@@ -18,17 +18,6 @@ namespace {
 
 const std::string kYcbDir = std::string(SQGRASP_SHARED_DATA_DIR) + "/ycb";
 
-std::vector<Eigen::Vector3d> ValidPoints(const DepthView& view) {
-  std::vector<Eigen::Vector3d> points;
-  for (int v = 0; v < view.camera.intrinsics.height; ++v) {
-    for (int u = 0; u < view.camera.intrinsics.width; ++u) {
-      const Eigen::Vector3f p = view.PointAt(u, v);
-      if (p.allFinite()) points.push_back(p.cast<double>());
-    }
-  }
-  return points;
-}
-
 TEST(PlannerOnSimViews, NoGraspOnAModelFittedBesideACupsInside) {
   // The small YCB cup at scale 0.8 seen from GIGA's viewing circle: the
   // segmentation cuts the cup's concave inside from its rim, and one piece's
@@ -54,7 +43,7 @@ TEST(PlannerOnSimViews, NoGraspOnAModelFittedBesideACupsInside) {
       LookAtCamera(Eigen::Vector3d::Zero(), 0.6, 1.0471975511965976, 0.0);
   const DepthView view = DepthRenderer().Render({{&world->object(0).visual, world->ObjectPose(0)}},
                                                 X_WC, CameraModel{}, DepthNoise{}, 7);
-  const std::vector<Eigen::Vector3d> points = ValidPoints(view);
+  const PointCloud cloud = ViewCloud(view);
   const Eigen::Vector3d centre_W = world->ObjectPose(0).translation();
   // The farthest grasp from the cup's axis, horizontally, in W.
   const auto farthest = [&](const PlanResult& plan) {
@@ -67,9 +56,9 @@ TEST(PlannerOnSimViews, NoGraspOnAModelFittedBesideACupsInside) {
   };
   PlannerOptions unchecked;
   unchecked.max_centre_outside_silhouette_m = -1.0;
-  const PlanResult without = Planner(unchecked).Plan(points, Eigen::Vector3d::Zero());
+  const PlanResult without = Planner(unchecked).Plan(cloud);
   EXPECT_GT(farthest(without), 0.04);
-  const PlanResult with = Planner(PlannerOptions()).Plan(points, Eigen::Vector3d::Zero());
+  const PlanResult with = Planner(PlannerOptions()).Plan(cloud);
   EXPECT_LT(farthest(with), 0.03);
   bool named = false;
   for (const PlannedObject& object : with.objects) {
