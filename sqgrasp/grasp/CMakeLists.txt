@@ -1,5 +1,5 @@
 sqgrasp_module(grasp
-  SOURCES gripper.cc contacts.cc grasp.cc
+  SOURCES gripper.cc contacts.cc collision_world.cc grasp_options.cc score.cc synthesis.cc grasp.cc
   DEPS sqgrasp::geometry
   PRIVATE_DEPS yaml-cpp)
 
