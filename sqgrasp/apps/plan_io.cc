@@ -6,11 +6,6 @@
 namespace sqgrasp::cli {
 namespace {
 
-Plane TransformPlane(const Eigen::Isometry3d& X_WC, const Plane& plane_C) {
-  const Eigen::Vector3d n_W = X_WC.linear() * plane_C.normal();
-  return Plane(n_W, plane_C.offset() - n_W.dot(X_WC.translation()));
-}
-
 Json GraspJson(const Grasp& grasp_C, const Eigen::Isometry3d& X_WC, int object_id, int rank,
                int object_rank) {
   const Eigen::Isometry3d X_WG = X_WC * grasp_C.X_WG;

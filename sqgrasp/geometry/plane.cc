@@ -19,4 +19,9 @@ Plane::Plane(const Eigen::Vector3d& normal, double offset) {
   offset_ = offset / norm;
 }
 
+Plane TransformPlane(const Eigen::Isometry3d& X_BA, const Plane& plane_A) {
+  const Eigen::Vector3d n_B = X_BA.linear() * plane_A.normal();
+  return Plane(n_B, plane_A.offset() - n_B.dot(X_BA.translation()));
+}
+
 }  // namespace sqgrasp

@@ -1,6 +1,6 @@
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace sqgrasp {
 
@@ -29,5 +29,9 @@ class Plane {
   Eigen::Vector3d normal_;
   double offset_;
 };
+
+/// The plane given in frame A, expressed in frame B, for X_BA the pose of A
+/// in B: n_B = R_BA n_A, d_B = d_A − n_B · p_BA.
+Plane TransformPlane(const Eigen::Isometry3d& X_BA, const Plane& plane_A);
 
 }  // namespace sqgrasp

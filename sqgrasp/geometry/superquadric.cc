@@ -8,6 +8,7 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/log_space.h"
+#include "sqgrasp/geometry/pose.h"
 
 namespace sqgrasp {
 namespace {
@@ -69,8 +70,7 @@ Superquadric::Superquadric(const Eigen::Vector3d& semi_axes, double e1, double e
   CheckRange("exponent e2", e2, kMinExponent, kMaxExponent, "", kExponentFix);
   const Eigen::Matrix3d R = X_WO.linear();
   const double orthogonality_error = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
-  if (!X_WO.matrix().allFinite() || orthogonality_error > 1e-6 || R.determinant() < 0.0 ||
-      (X_WO.matrix().row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 0.0) {
+  if (!IsRigidTransform(X_WO)) {
     std::ostringstream msg;
     msg << "Superquadric(): pose X_WO is not a finite rigid transform (rotation orthogonality "
            "error "

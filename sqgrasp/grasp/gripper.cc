@@ -10,6 +10,7 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
+#include "sqgrasp/geometry/pose.h"
 
 namespace sqgrasp {
 namespace {
@@ -82,10 +83,7 @@ void GripperSpec::Validate() const {
                                 " is not below finger_depth_m " + FormatNumber(finger_depth_m) +
                                 "; the TCP must lie between the fingertips and the palm.");
   }
-  const Eigen::Matrix3d R = X_FG.linear();
-  if (!X_FG.matrix().allFinite() ||
-      (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
-      R.determinant() < 0.0) {
+  if (!IsRigidTransform(X_FG)) {
     throw std::invalid_argument("GripperSpec '" + n +
                                 "': X_FG (the TCP offset) is not a finite rigid transform.");
   }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/geometry/mesh.h"
+#include "sqgrasp/geometry/pose.h"
 #include "sqgrasp/viewer/internal/page_assets.h"
 
 #ifndef SQGRASP_THREE_JS_DIR
@@ -160,9 +161,7 @@ void CheckPoint(const Eigen::Vector3d& p, const std::string& what) {
 
 void CheckPose(const Eigen::Isometry3d& X, const std::string& what) {
   CheckPoint(X.translation(), what + " position");
-  const Eigen::Matrix3d R = X.linear();
-  if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-      R.determinant() < 0.0) {
+  if (!IsRigidTransform(X)) {
     throw std::invalid_argument(kCaller + what +
                                 " is not a rigid transform (its rotation is not orthonormal "
                                 "with determinant 1); pass a proper rotation.");
@@ -230,11 +229,9 @@ json Mm(const Eigen::Vector3d& p_m) {
 
 // [w, x, y, z] (DESIGN.md §2), w >= 0, 1e-6 resolution.
 json Wxyz(const Eigen::Isometry3d& X) {
-  Eigen::Quaterniond q(X.linear());
-  q.normalize();
-  if (q.w() < 0.0) q.coeffs() *= -1.0;
+  const Eigen::Vector4d q = QuaternionWxyz(X.linear());
   return json::array(
-      {RoundTo(q.w(), 1e6), RoundTo(q.x(), 1e6), RoundTo(q.y(), 1e6), RoundTo(q.z(), 1e6)});
+      {RoundTo(q[0], 1e6), RoundTo(q[1], 1e6), RoundTo(q[2], 1e6), RoundTo(q[3], 1e6)});
 }
 
 json Unit(const Eigen::Vector3d& v) {

@@ -6,14 +6,14 @@
 #include <sstream>
 #include <string>
 
+#include "sqgrasp/geometry/pose.h"
+
 namespace sqgrasp::internal {
 
 /// Empty when X_WC is a finite rigid transform with the camera above the
 /// table z = 0; otherwise what is wrong and what to pass instead.
 inline std::string CameraPoseProblem(const Eigen::Isometry3d& X_WC) {
-  const Eigen::Matrix3d R = X_WC.linear();
-  if (!X_WC.matrix().allFinite() ||
-      (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0.0) {
+  if (!IsRigidTransform(X_WC)) {
     return "X_WC is not a finite rigid transform; pass a proper rotation.";
   }
   if (!(X_WC.translation().z() > 0.0)) {
