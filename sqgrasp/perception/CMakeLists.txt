@@ -1,6 +1,8 @@
 # PCL stays private: the public header speaks Eigen only.
 sqgrasp_module(perception
-  SOURCES cloud_io.cc depth_io.cc point_cloud.cc segmentation.cc segmentation_score.cc
+  SOURCES cloud_io.cc pcd_reader.cc ply_reader.cc point_fields.cc header_text.cc
+          labelled_cloud_writer.cc depth_io.cc point_cloud.cc segmentation.cc
+          segmentation_score.cc
   DEPS sqgrasp::geometry sqgrasp::common Eigen3::Eigen
   PRIVATE_DEPS pcl_io pcl_common PNG::PNG yaml-cpp)
 target_include_directories(sqgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -11,11 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
+#include "sqgrasp/common/assert.h"
 #include "sqgrasp/perception/internal/io_util.h"
 
 namespace sqgrasp {
@@ -242,9 +242,10 @@ std::vector<std::uint16_t> ReadPng(const std::string& path, const DepthIntrinsic
          std::string("is a corrupt or truncated PNG (libpng: ") + stream.error +
              "); re-export the depth image.");
   }
-  if (png_get_rowbytes(decoder.png(), decoder.info()) != row_bytes) {
-    throw std::logic_error("ReadDepthImage(): libpng row size differs from 2 bytes a pixel");
-  }
+  const png_size_t png_row_bytes = png_get_rowbytes(decoder.png(), decoder.info());
+  SQGRASP_DEMAND(png_row_bytes == row_bytes, "libpng reads rows of "
+                                                 << png_row_bytes << " bytes, not " << row_bytes
+                                                 << " (2 bytes a pixel, " << width << " pixels)");
 
   // PNG stores 16-bit samples big-endian.
   std::vector<std::uint16_t> depth(std::size_t{width} * height);
@@ -306,8 +307,6 @@ PointCloud ReadDepthImage(const std::string& png_path, const std::string& intrin
   cloud.width = intrinsics.camera.width;
   cloud.height = intrinsics.camera.height;
   cloud.num_source_points = intrinsics.camera.width * intrinsics.camera.height;
-  Eigen::Vector3d min_corner = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d max_corner = -min_corner;
   for (int v = 0; v < intrinsics.camera.height; ++v) {
     for (int u = 0; u < intrinsics.camera.width; ++u) {
       const int index = v * intrinsics.camera.width + u;
@@ -317,15 +316,13 @@ PointCloud ReadDepthImage(const std::string& png_path, const std::string& intrin
                                 (v - intrinsics.camera.cy) * z / intrinsics.camera.fy, z);
       cloud.points.push_back(p_C);
       cloud.source_indices.push_back(index);
-      min_corner = min_corner.cwiseMin(p_C);
-      max_corner = max_corner.cwiseMax(p_C);
     }
   }
   if (cloud.points.empty()) {
     Fail("ReadDepthImage", png_path,
          "has depth 0 (invalid) in every pixel; pass a depth image with valid measurements.");
   }
-  const double extent_m = (max_corner - min_corner).maxCoeff();
+  const double extent_m = internal::Extent(cloud.points);
   if (!std::isfinite(extent_m) || extent_m > internal::kMaxCloudExtentM) {
     std::ostringstream problem;
     problem << "spans " << extent_m << " m with depth_scale " << intrinsics.depth_scale << " from '"
