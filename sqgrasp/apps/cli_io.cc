@@ -151,7 +151,10 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
 }
 
 void EmitDocument(const Json& document, const std::string& output_path) {
-  const std::string text = document.dump(2) + "\n";
+  EmitText(document.dump(2) + "\n", output_path);
+}
+
+void EmitText(const std::string& text, const std::string& output_path) {
   if (output_path.empty()) {
     std::cout << text << std::flush;
     if (!std::cout) throw std::runtime_error("writing the result to stdout failed");

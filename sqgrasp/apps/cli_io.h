@@ -83,4 +83,9 @@ void WriteFileAtomically(const std::string& path, const std::string& contents);
 /// nothing else) when `output_path` is empty.
 void EmitDocument(const Json& document, const std::string& output_path);
 
+/// Writes `text` (a whole document) to `output_path` atomically, or to
+/// stdout (and nothing else) when `output_path` is empty.
+/// @throws as WriteFileAtomically, and std::runtime_error when stdout fails.
+void EmitText(const std::string& text, const std::string& output_path);
+
 }  // namespace sqgrasp::cli

@@ -7,17 +7,17 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <string>
 #include <vector>
 
 #include "sqgrasp/apps/cli_io.h"
+#include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/sim/clutter_removal.h"
+#include "sqgrasp/sim/results.h"
 
 namespace sqgrasp::cli {
 namespace {
@@ -50,24 +50,19 @@ std::string OneLine(std::string text) {
   return text;
 }
 
-Json PoseJson(const Eigen::Isometry3d& X) {
-  return {{"position_m", ToJson(X.translation())},
-          {"orientation_wxyz", QuaternionWxyz(X.linear())}};
-}
-
 // Success per object type as a PNG bar chart (gnuplot); a missing gnuplot
 // is a warning, not a failure of the run.
-void WritePlot(const std::map<std::string, std::pair<int, int>>& per_type, const std::string& title,
+void WritePlot(const std::vector<sim::ObjectTypeTally>& per_type, const std::string& title,
                const std::string& path) {
   const std::string data = path + ".dat";
   {
     std::FILE* out = std::fopen(data.c_str(), "w");
     if (out == nullptr) throw UsageError("--plot '" + path + "' cannot be written");
     int row = 0;
-    for (const auto& [name, counts] : per_type) {
-      std::fprintf(out, "%d \"%s\" %.4f %d\n", row++, name.c_str(),
-                   counts.second > 0 ? static_cast<double>(counts.first) / counts.second : 0.0,
-                   counts.second);
+    for (const sim::ObjectTypeTally& tally : per_type) {
+      std::fprintf(out, "%d \"%s\" %.4f %d\n", row++, tally.object.c_str(),
+                   tally.attempts > 0 ? static_cast<double>(tally.successes) / tally.attempts : 0.0,
+                   tally.attempts);
     }
     std::fclose(out);
   }
@@ -99,7 +94,8 @@ void WritePlot(const std::map<std::string, std::pair<int, int>>& per_type, const
   std::filesystem::rename(path + ".tmp", path);
 }
 
-int Run(const SimArgs& args) {
+// The protocol's options from the arguments, validated.
+sim::ClutterOptions ClutterOptionsFrom(const SimArgs& args) {
   sim::ClutterOptions options;
   if (args.scenario == "packed") {
     options.scenario = sim::Scenario::kPacked;
@@ -118,6 +114,11 @@ int Run(const SimArgs& args) {
   options.physics.stop_approach_at_contact = !args.push_through;
   options.views_dir = args.views_dir;
   options.Validate();
+  return options;
+}
+
+// The output paths and the width limit, before any work.
+void CheckRunArgs(const SimArgs& args) {
   if (!args.output.empty()) CheckOutputPath(args.output);
   if (!args.plot.empty()) CheckOutputPath(args.plot);
   if (!args.views_dir.empty() && !std::filesystem::is_directory(args.views_dir)) {
@@ -128,11 +129,17 @@ int Run(const SimArgs& args) {
                      " is not a width; give metres > 0 (e.g. 0.08, the hand's opening) or 0 "
                      "to keep every object");
   }
+}
+
+// The object set, without the types wider than --max-object-width (named on
+// stderr); `info` records what was kept and left out.
+std::vector<sim::ObjectType> LoadSet(const SimArgs& args, sim::Scenario scenario,
+                                     sim::ObjectSetInfo* info) {
   std::vector<sim::ObjectType> set =
       args.objects == "primitives" ? sim::PrimitiveObjectSet() : sim::LoadObjectSet(args.objects);
   std::vector<std::string> excluded;
   if (args.max_object_width > 0.0) {
-    set = sim::ObjectsThatFit(set, options.scenario, args.max_object_width, &excluded);
+    set = sim::ObjectsThatFit(set, scenario, args.max_object_width, &excluded);
     if (set.empty()) {
       throw UsageError("--max-object-width " + std::to_string(args.max_object_width) +
                        " leaves no object of '" + args.objects + "'; raise it or pass 0");
@@ -144,30 +151,43 @@ int Run(const SimArgs& args) {
     }
     std::cerr << "\n";
   }
+  info->dir = args.objects;
+  info->max_object_width_m = args.max_object_width;
+  for (const sim::ObjectType& type : set) info->types.push_back(type.name);
+  info->excluded = excluded;
+  return set;
+}
 
-  sim::SimPlanner planner;
-  std::string planner_name = args.planner;
-  std::filesystem::path scratch;
+// The planner of --planner or --planner-cmd and its name in RESULTS.json; an
+// external one works in `scratch` (created here, removed by the caller).
+sim::SimPlanner MakePlanner(const SimArgs& args, std::string* name,
+                            std::filesystem::path* scratch) {
+  *name = args.planner;
   if (!args.planner_cmd.empty()) {
-    planner_name = "external";
-    scratch =
+    *name = "external";
+    *scratch =
         std::filesystem::temp_directory_path() / ("sqgrasp-sim-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(scratch);
-    planner = sim::ExternalPlanner(args.planner_cmd, scratch.string());
-  } else if (args.planner == "sqgrasp") {
-    planner = sim::SqgraspPlanner();
-  } else if (args.planner == "baseline") {
-    planner = sim::BaselinePlanner();
-  } else {
-    throw UsageError("--planner '" + args.planner +
-                     "' is unknown, use sqgrasp or baseline (or --planner-cmd)");
+    std::filesystem::create_directories(*scratch);
+    return sim::ExternalPlanner(args.planner_cmd, scratch->string());
   }
+  if (args.planner == "sqgrasp") return sim::SqgraspPlanner();
+  if (args.planner == "baseline") return sim::BaselinePlanner();
+  throw UsageError("--planner '" + args.planner +
+                   "' is unknown, use sqgrasp or baseline (or --planner-cmd)");
+}
+
+int Run(const SimArgs& args) {
+  const sim::ClutterOptions options = ClutterOptionsFrom(args);
+  CheckRunArgs(args);
+  sim::ObjectSetInfo object_set;
+  const std::vector<sim::ObjectType> set = LoadSet(args, options.scenario, &object_set);
+  std::string planner_name;
+  std::filesystem::path scratch;
+  const sim::SimPlanner planner = MakePlanner(args, &planner_name, &scratch);
 
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed_s = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
+  const Stopwatch stopwatch;
+  auto elapsed_s = [&] { return stopwatch.ElapsedSeconds(); };
   std::vector<sim::RoundRecord> rounds;
   try {
     rounds = sim::RunClutterRemoval(set, planner, options, [&](int done, int total) {
@@ -184,89 +204,13 @@ int Run(const SimArgs& args) {
   const double wall_s = elapsed_s();
 
   const sim::ClutterSummary summary = sim::Summarize(rounds);
-  Json doc;
-  doc["schema"] = "sqgrasp-sim/1";
-  doc["scenario"] = args.scenario;
-  doc["planner"] = planner_name;
-  doc["objects_dir"] = args.objects;
-  doc["seed"] = args.seed;
-  doc["rounds_run"] = summary.rounds;
-  doc["gsr"] = summary.gsr;
-  doc["dr"] = summary.dr;
-  doc["gsr_ci95"] = {summary.gsr_ci95[0], summary.gsr_ci95[1]};
-  doc["dr_ci95"] = {summary.dr_ci95[0], summary.dr_ci95[1]};
-  doc["totals"] = {{"attempts", summary.attempts},
-                   {"successes", summary.successes},
-                   {"objects_placed", summary.placed},
-                   {"objects_removed", summary.removed}};
-  std::map<std::string, int> reasons;
-  std::map<std::string, std::pair<int, int>> per_type;  // successes, attempts
-  std::vector<double> planning_ms;
-  Json round_list = Json::array();
-  for (std::size_t r = 0; r < rounds.size(); ++r) {
-    const sim::RoundRecord& round = rounds[r];
-    Json attempts = Json::array();
-    for (const sim::AttemptRecord& a : round.attempts) {
-      const char* outcome = sim::GraspResultName(a.outcome.result);
-      ++reasons[outcome];
-      auto& counts = per_type[a.target];
-      counts.first += a.outcome.result == sim::GraspResult::kSuccess;
-      ++counts.second;
-      planning_ms.push_back(a.planning_ms);
-      Json grasp = PoseJson(a.grasp.X_WG);
-      grasp["width_m"] = a.grasp.width_m;
-      grasp["score"] = a.grasp.score;
-      attempts.push_back({{"target", a.target},
-                          {"grasp", grasp},
-                          {"outcome", outcome},
-                          {"opening_m", a.outcome.opening_m},
-                          {"approach_shortfall_m", a.outcome.approach_shortfall_m},
-                          {"planning_ms", a.planning_ms}});
-    }
-    if (round.end_reason == "no_grasp") {
-      ++reasons["no_grasp"];
-      planning_ms.push_back(round.planning_ms_no_grasp);
-    }
-    round_list.push_back({{"round", r},
-                          {"seed", round.seed},
-                          {"objects", round.objects},
-                          {"scales", round.scales},
-                          {"removed", round.removed},
-                          {"end", round.end_reason},
-                          {"attempts", attempts}});
-  }
-  doc["outcomes"] = reasons;
-  Json types = Json::array();
-  for (const auto& [name, counts] : per_type) {
-    types.push_back({{"object", name}, {"successes", counts.first}, {"attempts", counts.second}});
-  }
-  doc["per_object"] = types;
-  std::sort(planning_ms.begin(), planning_ms.end());
-  doc["planning_ms"] = {{"median", planning_ms.empty() ? 0.0 : planning_ms[planning_ms.size() / 2]},
-                        {"max", planning_ms.empty() ? 0.0 : planning_ms.back()},
-                        {"views", planning_ms.size()}};
-  doc["wall_time_s"] = wall_s;
-  Json kept = Json::array();
-  for (const sim::ObjectType& type : set) kept.push_back(type.name);
-  doc["object_set"] = {{"dir", args.objects},
-                       {"max_object_width_m", args.max_object_width},
-                       {"types", kept},
-                       {"excluded", excluded}};
-  doc["physics"] = {{"timestep_s", options.physics.timestep_s},
-                    {"solver_iterations", options.physics.solver_iterations},
-                    {"sliding_friction", options.physics.sliding_friction},
-                    {"finger_force_n", options.physics.finger_force_n},
-                    {"max_opening_m", options.physics.max_opening_m},
-                    {"approach", options.physics.stop_approach_at_contact ? "stop_at_contact"
-                                                                          : "push_until_blocked"}};
-  doc["rounds"] = round_list;
   if (!args.plot.empty()) {
-    WritePlot(per_type,
+    WritePlot(sim::SuccessPerObjectType(rounds),
               "sqgrasp-sim " + args.scenario + ", " + planner_name + ": success per object (" +
                   std::to_string(summary.attempts) + " attempts)",
               args.plot);
   }
-  EmitDocument(doc, args.output);
+  EmitText(sim::ResultsJson(rounds, options, planner_name, object_set, wall_s), args.output);
   std::fprintf(stderr,
                "sqgrasp-sim: %s, %s planner, %d rounds: GSR %.1f %% [%.1f, %.1f], DR %.1f %% "
                "[%.1f, %.1f] (%d of %d attempts, %d of %d objects) in %.0f s\n",

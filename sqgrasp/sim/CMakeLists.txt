@@ -16,19 +16,25 @@ if(NOT (embree_FOUND AND mujoco_FOUND AND SQGRASP_TINYXML_INCLUDE_DIR AND SQGRAS
   return()
 endif()
 
-# Embree, MuJoCo and TBB stay private: the public headers speak Eigen and
-# perception's PointCloud (a view as the pipeline's input); the in-process
-# planner is pipeline's.
+# Embree, MuJoCo, TBB and nlohmann_json stay private: the public headers speak
+# Eigen, std::string and perception's PointCloud (a view as the pipeline's
+# input); the in-process planner is pipeline's. The simulated world is split
+# by concern: mjcf.cc (its MJCF text), physics.cc (state and stepping),
+# scene_generation.cc (packed and pile scenes), hand.cc (the hand and the
+# grasp protocol), sharing sim/internal/; results.cc writes RESULTS.json.
 sqgrasp_module(sim
-  SOURCES depth_renderer.cc object_set.cc physics.cc clutter_removal.cc
+  SOURCES depth_renderer.cc object_set.cc mjcf.cc physics.cc scene_generation.cc hand.cc
+          clutter_removal.cc results.cc
   DEPS sqgrasp::geometry sqgrasp::perception Eigen3::Eigen
   PRIVATE_DEPS sqgrasp::pipeline embree TBB::tbb mujoco::mujoco
                ${SQGRASP_TINYXML_LIBRARY} ${SQGRASP_QHULL_LIBRARY} nlohmann_json::nlohmann_json)
 target_include_directories(sqgrasp_sim PRIVATE ${SQGRASP_TINYXML_INCLUDE_DIR})
 
 # Reads the written PCDs back with perception's reader; TBB limits the threads
-# in the determinism test; pipeline's planner runs on rendered views.
+# in the determinism test; pipeline's planner runs on rendered views; the
+# results test parses RESULTS.json.
 sqgrasp_test(sim_test
   SOURCES depth_renderer_test.cc object_set_test.cc physics_test.cc clutter_removal_test.cc
-          planner_on_views_test.cc
-  DEPS sqgrasp::sim sqgrasp::pipeline sqgrasp::perception sqgrasp::geometry TBB::tbb)
+          planner_on_views_test.cc results_test.cc
+  DEPS sqgrasp::sim sqgrasp::pipeline sqgrasp::perception sqgrasp::geometry TBB::tbb
+       nlohmann_json::nlohmann_json)

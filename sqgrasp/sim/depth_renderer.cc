@@ -19,6 +19,7 @@
 #include "sqgrasp/common/format.h"
 #include "sqgrasp/common/hash.h"
 #include "sqgrasp/common/option_checks.h"
+#include "sqgrasp/sim/internal/rigid_transform.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -27,12 +28,6 @@ constexpr int kMaxImageSide = 8192;
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
 [[noreturn]] void Fail(const std::string& message) { throw std::invalid_argument(message); }
-
-bool IsRigid(const Eigen::Isometry3d& X) {
-  const Eigen::Matrix3d R = X.linear();
-  return X.matrix().allFinite() &&
-         (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= 1e-6 && R.determinant() > 0.0;
-}
 
 struct SceneDeleter {
   void operator()(RTCScene scene) const { rtcReleaseScene(scene); }
@@ -145,7 +140,9 @@ MeshKey KeyOf(const TriangleMesh& mesh) {
 void CheckMesh(const TriangleMesh* mesh, const Eigen::Isometry3d& X_WM, std::size_t index) {
   const std::string what = "DepthRenderer::Render(): mesh " + std::to_string(index);
   if (mesh == nullptr) Fail(what + " is null; pass a pointer to a TriangleMesh.");
-  if (!IsRigid(X_WM)) Fail(what + ": X_WM is not a finite rigid transform; pass a proper pose.");
+  if (!internal::IsRigidTransform(X_WM)) {
+    Fail(what + ": X_WM is not a finite rigid transform; pass a proper pose.");
+  }
   const int num_vertices = static_cast<int>(mesh->vertices.size());
   for (std::size_t i = 0; i < mesh->vertices.size(); ++i) {
     if (!mesh->vertices[i].allFinite()) {
@@ -298,7 +295,7 @@ DepthView DepthRenderer::Render(
     std::uint64_t seed) const {
   camera.Validate();
   noise.Validate();
-  if (!IsRigid(X_WC)) {
+  if (!internal::IsRigidTransform(X_WC)) {
     Fail("DepthRenderer::Render(): X_WC is not a finite rigid transform; pass a proper pose.");
   }
   for (std::size_t k = 0; k < meshes_W.size(); ++k) {

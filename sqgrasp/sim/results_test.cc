@@ -1,0 +1,149 @@
+#include "sqgrasp/sim/results.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace sqgrasp::sim {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+AttemptRecord Attempt(const std::string& target, GraspResult result, double planning_ms) {
+  AttemptRecord a;
+  a.target = target;
+  a.outcome.result = result;
+  a.outcome.opening_m = 0.03;
+  a.planning_ms = planning_ms;
+  return a;
+}
+
+// Two rounds: one cleared (box: success, ball: slipped then success), one
+// that found no grasp after missing the box.
+std::vector<RoundRecord> TwoRounds() {
+  RoundRecord cleared;
+  cleared.seed = 11;
+  cleared.objects = {"box", "ball"};
+  cleared.scales = {0.8, 0.9};
+  cleared.attempts = {Attempt("box", GraspResult::kSuccess, 5.0),
+                      Attempt("ball", GraspResult::kSlipped, 7.0),
+                      Attempt("ball", GraspResult::kSuccess, 6.0)};
+  // Turned by 3 rad about x: the quaternion (cos 1.5, sin 1.5, 0, 0).
+  cleared.attempts[0].grasp.X_WG.linear() =
+      Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cleared.attempts[0].grasp.X_WG.translation() = Eigen::Vector3d(0.01, -0.02, 0.05);
+  cleared.attempts[0].grasp.width_m = 0.04;
+  cleared.removed = 2;
+  cleared.end_reason = "cleared";
+  RoundRecord stuck;
+  stuck.seed = 12;
+  stuck.objects = {"box"};
+  stuck.scales = {0.7};
+  stuck.attempts = {Attempt("box", GraspResult::kMissed, 9.0)};
+  stuck.end_reason = "no_grasp";
+  stuck.planning_ms_no_grasp = 4.0;
+  return {cleared, stuck};
+}
+
+ObjectSetInfo Set() {
+  ObjectSetInfo set;
+  set.dir = "primitives";
+  set.max_object_width_m = 0.08;
+  set.types = {"box", "ball"};
+  set.excluded = {"plank"};
+  return set;
+}
+
+TEST(SuccessPerObjectType, CountsAttemptsPerTargetSortedByName) {
+  const std::vector<ObjectTypeTally> tallies = SuccessPerObjectType(TwoRounds());
+  ASSERT_EQ(tallies.size(), 2u);
+  EXPECT_EQ(tallies[0].object, "ball");
+  EXPECT_EQ(tallies[0].successes, 1);
+  EXPECT_EQ(tallies[0].attempts, 2);
+  EXPECT_EQ(tallies[1].object, "box");
+  EXPECT_EQ(tallies[1].successes, 1);
+  EXPECT_EQ(tallies[1].attempts, 2);
+  EXPECT_TRUE(SuccessPerObjectType({}).empty());
+}
+
+TEST(ResultsJson, RecordsTheSummaryTheRoundsAndTheRunInSchemaOrder) {
+  ClutterOptions options;
+  options.scenario = Scenario::kPile;
+  options.seed = 7;
+  options.physics.stop_approach_at_contact = false;
+  const std::string text = ResultsJson(TwoRounds(), options, "baseline", Set(), 1.5);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  const Json doc = Json::parse(text);
+  EXPECT_EQ(text, doc.dump(2) + "\n");  // indented by 2, nothing else
+
+  std::vector<std::string> keys;
+  for (const auto& item : doc.items()) keys.push_back(item.key());
+  EXPECT_THAT(keys, testing::ElementsAre("schema", "scenario", "planner", "objects_dir", "seed",
+                                         "rounds_run", "gsr", "dr", "gsr_ci95", "dr_ci95", "totals",
+                                         "outcomes", "per_object", "planning_ms", "wall_time_s",
+                                         "object_set", "physics", "rounds"));
+  EXPECT_EQ(doc["schema"], "sqgrasp-sim/1");
+  EXPECT_EQ(doc["scenario"], "pile");
+  EXPECT_EQ(doc["planner"], "baseline");
+  EXPECT_EQ(doc["objects_dir"], "primitives");
+  EXPECT_EQ(doc["seed"], 7);
+  EXPECT_EQ(doc["rounds_run"], 2);
+  EXPECT_DOUBLE_EQ(doc["gsr"].get<double>(), 0.5);       // 2 of 4 attempts
+  EXPECT_DOUBLE_EQ(doc["dr"].get<double>(), 2.0 / 3.0);  // 2 of 3 objects
+  EXPECT_EQ(doc["gsr_ci95"].size(), 2u);
+  EXPECT_EQ(doc["totals"], Json::parse(R"({"attempts": 4, "successes": 2, "objects_placed": 3,
+                                           "objects_removed": 2})"));
+  EXPECT_EQ(doc["outcomes"],
+            Json::parse(R"({"missed": 1, "no_grasp": 1, "slipped": 1, "success": 2})"));
+  EXPECT_EQ(doc["per_object"], Json::parse(R"([{"object": "ball", "successes": 1, "attempts": 2},
+                                               {"object": "box", "successes": 1, "attempts": 2}])"));
+  // Views: 5, 7, 6, 9 and the round without a grasp, 4.
+  EXPECT_EQ(doc["planning_ms"], Json::parse(R"({"median": 6.0, "max": 9.0, "views": 5})"));
+  EXPECT_EQ(doc["wall_time_s"], 1.5);
+  EXPECT_EQ(doc["object_set"], Json::parse(R"({"dir": "primitives", "max_object_width_m": 0.08,
+                            "types": ["box", "ball"], "excluded": ["plank"]})"));
+  EXPECT_EQ(doc["physics"]["approach"], "push_until_blocked");
+  EXPECT_EQ(doc["physics"]["finger_force_n"], options.physics.finger_force_n);
+
+  const Json& rounds = doc["rounds"];
+  ASSERT_EQ(rounds.size(), 2u);
+  EXPECT_EQ(rounds[0]["round"], 0);
+  EXPECT_EQ(rounds[0]["seed"], 11);
+  EXPECT_EQ(rounds[0]["objects"], Json::parse(R"(["box", "ball"])"));
+  EXPECT_EQ(rounds[0]["removed"], 2);
+  EXPECT_EQ(rounds[0]["end"], "cleared");
+  ASSERT_EQ(rounds[0]["attempts"].size(), 3u);
+  const Json& first = rounds[0]["attempts"][0];
+  EXPECT_EQ(first["target"], "box");
+  EXPECT_EQ(first["outcome"], "success");
+  EXPECT_EQ(first["planning_ms"], 5.0);
+  EXPECT_EQ(first["grasp"]["position_m"], Json::parse("[0.01, -0.02, 0.05]"));
+  EXPECT_EQ(first["grasp"]["width_m"], 0.04);
+  const Json& q = first["grasp"]["orientation_wxyz"];
+  ASSERT_EQ(q.size(), 4u);
+  EXPECT_GE(q[0].get<double>(), 0.0);
+  EXPECT_NEAR(q[1].get<double>(), std::sin(1.5), 1e-12);
+  EXPECT_EQ(rounds[1]["end"], "no_grasp");
+  EXPECT_EQ(rounds[1]["attempts"][0]["outcome"], "missed");
+}
+
+TEST(ResultsJson, WritesAnEmptyRunWithZeroPlanningTimes) {
+  const Json doc = Json::parse(ResultsJson({}, ClutterOptions{}, "sqgrasp", ObjectSetInfo{}, 0.0));
+  EXPECT_EQ(doc["scenario"], "packed");
+  EXPECT_EQ(doc["rounds_run"], 0);
+  EXPECT_EQ(doc["outcomes"], Json::object());
+  EXPECT_EQ(doc["per_object"], Json::array());
+  EXPECT_EQ(doc["planning_ms"], Json::parse(R"({"median": 0.0, "max": 0.0, "views": 0})"));
+  EXPECT_EQ(doc["object_set"]["types"], Json::array());
+  EXPECT_EQ(doc["physics"]["approach"], "stop_at_contact");
+  EXPECT_EQ(doc["rounds"], Json::array());
+}
+
+}  // namespace
+}  // namespace sqgrasp::sim
