@@ -1,7 +1,16 @@
-add_executable(sqgrasp sqgrasp_main.cc cli_io.cc plan_io.cc)
-target_link_libraries(sqgrasp PRIVATE sqgrasp::pipeline sqgrasp::fitting sqgrasp::perception
-    sqgrasp::synthetic sqgrasp::grasp sqgrasp::viewer sqgrasp::robot
+# Layer 5 (docs/architecture.md): the command-line tools. Their shared
+# helpers (cli_io: usage errors, parsers, output; scene_args: the scene
+# options of segment, fit and plan) are a private library, not installed.
+add_library(sqgrasp_cli STATIC cli_io.cc scene_args.cc)
+target_link_libraries(sqgrasp_cli PUBLIC sqgrasp::pipeline sqgrasp::robot sqgrasp::viewer
     nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_options(sqgrasp_cli PRIVATE ${SQGRASP_WARNINGS})
+
+# sqgrasp: one file per subcommand (commands.h).
+add_executable(sqgrasp sqgrasp_main.cc plan_command.cc fit_command.cc segment_command.cc
+    demo_command.cc reach_command.cc)
+target_link_libraries(sqgrasp PRIVATE sqgrasp_cli sqgrasp::pipeline sqgrasp::fitting
+    sqgrasp::perception sqgrasp::synthetic sqgrasp::grasp sqgrasp::viewer sqgrasp::robot)
 target_compile_options(sqgrasp PRIVATE ${SQGRASP_WARNINGS})
 target_compile_definitions(sqgrasp PRIVATE SQGRASP_VERSION="${PROJECT_VERSION}")
 set_target_properties(sqgrasp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -17,9 +26,9 @@ endif()
 
 # The simulated clutter-removal benchmark (only when sim/ is built).
 if(TARGET sqgrasp_sim)
-  add_executable(sqgrasp-sim sqgrasp_sim_main.cc cli_io.cc)
-  target_link_libraries(sqgrasp-sim PRIVATE sqgrasp::sim sqgrasp::fitting sqgrasp::perception
-      nlohmann_json::nlohmann_json CLI11::CLI11)
+  add_executable(sqgrasp-sim sqgrasp_sim_main.cc)
+  target_link_libraries(sqgrasp-sim PRIVATE sqgrasp_cli sqgrasp::sim sqgrasp::fitting
+      sqgrasp::perception)
   target_compile_options(sqgrasp-sim PRIVATE ${SQGRASP_WARNINGS})
   set_target_properties(sqgrasp-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   install(TARGETS sqgrasp-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,13 +1,18 @@
 #include "sqgrasp/apps/cli_io.h"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include "sqgrasp/common/atomic_file.h"
+#include "sqgrasp/geometry/pose.h"
+#include "sqgrasp/viewer/html_view.h"
 
 namespace sqgrasp::cli {
 namespace {
@@ -60,66 +65,8 @@ const char* CliName(ResidualKind kind) { return NameOf(kResidualNames, kind); }
 Json ToJson(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 Json QuaternionWxyz(const Eigen::Matrix3d& R) {
-  Eigen::Quaterniond q(R);
-  q.normalize();
-  // q and −q are the same rotation; pick the one with w >= 0 so output is stable.
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-  return Json::array({q.w(), q.x(), q.y(), q.z()});
-}
-
-Json SuperquadricJson(const Superquadric& superquadric) {
-  Json json;
-  json["semi_axes_m"] = ToJson(superquadric.semi_axes());
-  json["exponents"] = Json::array({superquadric.e1(), superquadric.e2()});
-  json["position_m"] = ToJson(superquadric.center_W());
-  json["orientation_wxyz"] = QuaternionWxyz(superquadric.X_WO().rotation());
-  return json;
-}
-
-Json FitSummaryJson(const FitSummary& summary) {
-  Json json;
-  json["rms_radial_m"] = summary.rms_radial_m;
-  json["iterations"] = summary.iterations;
-  json["time_ms"] = summary.time_ms;
-  json["termination"] = ToString(summary.termination);
-  json["message"] = summary.message;
-  json["final_cost"] = summary.final_cost;
-  return json;
-}
-
-Json TableJson(const Plane& table, const std::vector<Eigen::Vector3d>& hull) {
-  Json json;
-  json["normal"] = ToJson(table.normal());
-  json["offset_m"] = table.offset();
-  json["hull_m"] = Json::array();
-  for (const Eigen::Vector3d& p : hull) json["hull_m"].push_back(ToJson(p));
-  return json;
-}
-
-Json ObjectJson(int id, int num_points, const FitResult& fit) {
-  Json json;
-  json["id"] = id;
-  json["num_points"] = num_points;
-  json["superquadric"] = SuperquadricJson(fit.superquadric);
-  json["fit"] = FitSummaryJson(fit.summary);
-  return json;
-}
-
-Json ResultDocument(const std::optional<Plane>& table, const Json& objects, const TimingMs& timing,
-                    const std::vector<Eigen::Vector3d>& hull) {
-  Json document;
-  document["schema"] = kSchema;
-  document["frame"] = "camera";
-  if (table) document["table"] = TableJson(*table, hull);
-  document["objects"] = objects;
-  document["grasps"] = Json::array();
-  Json timing_json;
-  timing_json["perception"] = timing.perception;
-  timing_json["fitting"] = timing.fitting;
-  timing_json["grasps"] = timing.grasps;
-  timing_json["total"] = timing.total;
-  document["timing_ms"] = timing_json;
-  return document;
+  const Eigen::Vector4d q = sqgrasp::QuaternionWxyz(R);
+  return Json::array({q[0], q[1], q[2], q[3]});
 }
 
 void CheckOutputPath(const std::string& path) {
@@ -161,6 +108,63 @@ void EmitText(const std::string& text, const std::string& output_path) {
     return;
   }
   WriteFileAtomically(output_path, text);
+}
+
+std::string OneLine(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+Eigen::Isometry3d ParsePose(const std::vector<double>& v, const std::string& option) {
+  if (v.size() != 7) {
+    throw UsageError(option + " takes 7 numbers, got " + std::to_string(v.size()) +
+                     ", pass X Y Z QW QX QY QZ");
+  }
+  for (double x : v) {
+    if (!std::isfinite(x)) {
+      throw UsageError(option + " has a non-finite value, pass 7 finite numbers");
+    }
+  }
+  Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (std::abs(q.norm() - 1.0) > 1e-3) {
+    std::ostringstream norm;
+    norm << q.norm();
+    throw UsageError(option + " quaternion QW QX QY QZ has norm " + norm.str() +
+                     ", pass a unit quaternion (w first)");
+  }
+  q.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.toRotationMatrix();
+  X.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return X;
+}
+
+RobotModel LoadRobotArg(const std::string& name_or_path, const char* option) {
+  try {
+    return RobotModel::Load(name_or_path);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string(option) + ": " + e.what());
+  }
+}
+
+void EmitPlan(const PlanResult& plan, const PlannerOptions& options, const OutputFrame& frame,
+              int top_overall, const std::vector<Eigen::Vector3d>& points_C,
+              const Eigen::Vector3d& sensor_origin_C, const std::string& title,
+              const std::string& output, const std::string& html) {
+  const std::string json = PlanJson(plan, options, frame, top_overall);
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!html.empty()) {
+    files.emplace_back(html, RenderViewerHtml(PlanViewerScene(plan, options, points_C,
+                                                              sensor_origin_C, frame, title)));
+  }
+  if (!output.empty()) files.emplace_back(output, json);
+  try {
+    WriteFilesAtomically("sqgrasp", files);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (output.empty()) std::cout << json << std::flush;
 }
 
 }  // namespace sqgrasp::cli

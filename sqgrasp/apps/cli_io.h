@@ -1,24 +1,29 @@
 #pragma once
 
-// Helpers of the sqgrasp command-line tool: option vocabularies, the
-// `sqgrasp/1` result document (DESIGN.md §2) and atomic output.
+// Helpers shared by the command-line tools (sqgrasp, sqgrasp-sim): the usage
+// error, exit codes, option vocabularies and parsers, JSON pieces and atomic
+// output (DESIGN.md §2: results to -o FILE or stdout, logs to stderr).
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sqgrasp/fitting/fit.h"
-#include "sqgrasp/geometry/plane.h"
-#include "sqgrasp/geometry/superquadric.h"
+#include "sqgrasp/pipeline/plan_output.h"
+#include "sqgrasp/pipeline/planner.h"
+#include "sqgrasp/robot/robot_model.h"
 
 namespace sqgrasp::cli {
 
 /// Keys keep the order they are written in, so documents read like the schema.
 using Json = nlohmann::ordered_json;
 
-inline constexpr char kSchema[] = "sqgrasp/1";
+/// Exit codes (DESIGN.md §2).
+inline constexpr int kExitSuccess = 0;
+inline constexpr int kExitInternalError = 1;
+inline constexpr int kExitUsage = 2;
 
 /// Bad input or usage: the tool prints the message on one line and exits with
 /// code 2. The message reads "<what>, <value>, <what to do>".
@@ -26,6 +31,9 @@ class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The message on one line (newlines become spaces, trailing spaces dropped).
+std::string OneLine(std::string text);
 
 /// Command-line names of the fitting choices ("none", "bbox", "estimated";
 /// "shape", "full"; "radial", "solina").
@@ -37,35 +45,20 @@ const char* CliName(MirrorMode mode);
 const char* CliName(FitMode mode);
 const char* CliName(ResidualKind kind);
 
-/// Wall time of the run's stages, milliseconds (DESIGN.md §2: after the cloud
-/// is loaded).
-struct TimingMs {
-  double perception = 0.0;
-  double fitting = 0.0;
-  double grasps = 0.0;
-  double total = 0.0;
-};
+/// A pose from X Y Z QW QX QY QZ (metres; a unit quaternion, normalised when
+/// its norm is within 1e-3 of 1), given as `option` (its name in messages).
+/// @throws UsageError for a wrong count, non-finite values or a quaternion
+/// that is not unit.
+Eigen::Isometry3d ParsePose(const std::vector<double>& values, const std::string& option);
+
+/// A bundled robot or a robot YAML, given as `option`.
+/// @throws UsageError naming the option when it cannot be loaded.
+RobotModel LoadRobotArg(const std::string& name_or_path, const char* option);
 
 /// [x, y, z].
 Json ToJson(const Eigen::Vector3d& v);
 /// Unit quaternion [w, x, y, z] of a rotation, with w >= 0.
 Json QuaternionWxyz(const Eigen::Matrix3d& R);
-/// {"semi_axes_m", "exponents", "position_m", "orientation_wxyz"}; the pose is
-/// X_WO in the document's frame.
-Json SuperquadricJson(const Superquadric& superquadric);
-/// {"rms_radial_m", "iterations", "time_ms", "termination", "message",
-/// "final_cost"}.
-Json FitSummaryJson(const FitSummary& summary);
-/// {"normal", "offset_m", "hull_m"}; the hull is the segmented table's convex
-/// hull (empty when the table was given, not found).
-Json TableJson(const Plane& table, const std::vector<Eigen::Vector3d>& hull = {});
-/// One entry of "objects": {"id", "num_points", "superquadric", "fit"}.
-Json ObjectJson(int id, int num_points, const FitResult& fit);
-
-/// The whole `sqgrasp/1` document in the camera frame: "table" only when a
-/// table is given, `objects` as built by ObjectJson, no grasps yet.
-Json ResultDocument(const std::optional<Plane>& table, const Json& objects, const TimingMs& timing,
-                    const std::vector<Eigen::Vector3d>& hull = {});
 
 /// Checks, before any work, that `path` can be an output file: not a
 /// directory, and its directory exists.
@@ -85,7 +78,16 @@ void EmitDocument(const Json& document, const std::string& output_path);
 
 /// Writes `text` (a whole document) to `output_path` atomically, or to
 /// stdout (and nothing else) when `output_path` is empty.
-/// @throws as WriteFileAtomically, and std::runtime_error when stdout fails.
 void EmitText(const std::string& text, const std::string& output_path);
+
+/// A plan's outputs: the sqgrasp/1 JSON (to `output`, or stdout when empty)
+/// and, when `html` is given, the viewer page. Both are rendered first, then
+/// written together (WriteFilesAtomically), so a failure leaves neither file
+/// behind; with the JSON on stdout the page is written before anything is
+/// printed.
+void EmitPlan(const PlanResult& plan, const PlannerOptions& options, const OutputFrame& frame,
+              int top_overall, const std::vector<Eigen::Vector3d>& points_C,
+              const Eigen::Vector3d& sensor_origin_C, const std::string& title,
+              const std::string& output, const std::string& html);
 
 }  // namespace sqgrasp::cli

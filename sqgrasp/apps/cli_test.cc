@@ -259,6 +259,21 @@ TEST_F(CliTest, CollinearCloudExitsTwo) {
                    "collinear");
 }
 
+TEST_F(CliTest, ScenesOfTooFewOrCollinearPointsExitTwo) {
+  // segment, fit SCENE and plan refuse what fit --object-only refuses.
+  const std::string three =
+      WritePcd("three.pcd", {{0.0, 0.0, 0.5}, {0.01, 0.0, 0.5}, {0.0, 0.01, 0.51}});
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 50; ++i) line.emplace_back(0.001 * i, 0.002 * i, 0.5 + 0.001 * i);
+  const std::string collinear = WritePcd("line.pcd", line);
+  for (const std::string command : {"segment", "fit", "plan"}) {
+    SCOPED_TRACE(command);
+    ExpectUsageError({command, three, "-o", "out.json"},
+                     "'" + three + "' has 3 finite points, a scene needs at least 10");
+    ExpectUsageError({command, collinear, "-o", "out.json"}, "50 points on a line");
+  }
+}
+
 TEST_F(CliTest, NanOnlyCloudExitsTwo) {
   const double nan = std::nan("");
   const std::vector<Eigen::Vector3d> points(20, Eigen::Vector3d(nan, nan, nan));

@@ -22,10 +22,6 @@
 namespace sqgrasp::cli {
 namespace {
 
-constexpr int kExitSuccess = 0;
-constexpr int kExitInternalError = 1;
-constexpr int kExitUsage = 2;
-
 struct SimArgs {
   std::string scenario = "packed";
   int rounds = 100;
@@ -44,11 +40,6 @@ struct SimArgs {
   bool push_through = false;
   double max_object_width = 0.0;
 };
-
-std::string OneLine(std::string text) {
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  return text;
-}
 
 // Success per object type as a PNG bar chart (gnuplot); a missing gnuplot
 // is a warning, not a failure of the run.

@@ -113,10 +113,10 @@ void RequireFittablePoints(const std::vector<Eigen::Vector3d>& points, const cha
         << kMinFitPoints << " are needed.";
     throw std::invalid_argument(msg.str());
   }
-  const Eigen::Vector3d ev = ComputePrincipalAxes(points).variances;
-  // Collinear: the second principal spread is below 10 µm (or negligible
-  // against the first); a superquadric is undetermined then.
-  if (ev[1] < 1e-10 || ev[1] < 1e-12 * ev[2]) {
+  const PrincipalAxes axes = ComputePrincipalAxes(points);
+  // A superquadric is undetermined by collinear points.
+  if (IsCollinear(axes)) {
+    const Eigen::Vector3d& ev = axes.variances;
     msg << "FitSuperquadric(): the " << points.size()
         << " points are collinear (second principal spread " << std::sqrt(std::max(ev[1], 0.0))
         << " m); a superquadric needs points spread in at least two directions.";

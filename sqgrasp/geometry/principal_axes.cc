@@ -21,4 +21,9 @@ PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points_W)
   return out;
 }
 
+bool IsCollinear(const PrincipalAxes& axes) {
+  const Eigen::Vector3d& v = axes.variances;
+  return v[1] < 1e-10 || v[1] < 1e-12 * v[2];
+}
+
 }  // namespace sqgrasp

@@ -15,4 +15,9 @@ struct PrincipalAxes {
 /// @throws std::invalid_argument for an empty input.
 PrincipalAxes ComputePrincipalAxes(const std::vector<Eigen::Vector3d>& points_W);
 
+/// Whether the points lie on a line: their second principal spread (the
+/// square root of the middle variance) is below 10 µm, or negligible (a
+/// millionth) against the first. Such points determine no surface.
+bool IsCollinear(const PrincipalAxes& axes);
+
 }  // namespace sqgrasp

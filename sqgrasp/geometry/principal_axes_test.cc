@@ -34,5 +34,20 @@ TEST(ComputePrincipalAxes, RecoversMeanSpreadAndAxesOfARotatedCloud) {
   EXPECT_THROW(ComputePrincipalAxes({}), std::invalid_argument);
 }
 
+TEST(IsCollinear, TellsALineFromASurface) {
+  std::vector<Eigen::Vector3d> line, strip;
+  for (int i = 0; i < 50; ++i) {
+    line.emplace_back(0.001 * i, 0.002 * i, 0.5 + 0.001 * i);
+    // The same line with every other point 1 mm aside: a strip 1 mm wide.
+    strip.push_back(line.back() + Eigen::Vector3d(0.0, 0.0, i % 2 ? 0.001 : 0.0));
+  }
+  EXPECT_TRUE(IsCollinear(ComputePrincipalAxes(line)));
+  EXPECT_FALSE(IsCollinear(ComputePrincipalAxes(strip)));
+  // 5 µm off the line is still a line (below the 10 µm spread).
+  std::vector<Eigen::Vector3d> noisy = line;
+  for (std::size_t i = 0; i < noisy.size(); i += 2) noisy[i].z() += 5e-6;
+  EXPECT_TRUE(IsCollinear(ComputePrincipalAxes(noisy)));
+}
+
 }  // namespace
 }  // namespace sqgrasp

@@ -19,7 +19,7 @@
 #include "sqgrasp/common/format.h"
 #include "sqgrasp/common/hash.h"
 #include "sqgrasp/common/option_checks.h"
-#include "sqgrasp/sim/internal/rigid_transform.h"
+#include "sqgrasp/geometry/pose.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -140,7 +140,7 @@ MeshKey KeyOf(const TriangleMesh& mesh) {
 void CheckMesh(const TriangleMesh* mesh, const Eigen::Isometry3d& X_WM, std::size_t index) {
   const std::string what = "DepthRenderer::Render(): mesh " + std::to_string(index);
   if (mesh == nullptr) Fail(what + " is null; pass a pointer to a TriangleMesh.");
-  if (!internal::IsRigidTransform(X_WM)) {
+  if (!IsRigidTransform(X_WM)) {
     Fail(what + ": X_WM is not a finite rigid transform; pass a proper pose.");
   }
   const int num_vertices = static_cast<int>(mesh->vertices.size());
@@ -295,7 +295,7 @@ DepthView DepthRenderer::Render(
     std::uint64_t seed) const {
   camera.Validate();
   noise.Validate();
-  if (!internal::IsRigidTransform(X_WC)) {
+  if (!IsRigidTransform(X_WC)) {
     Fail("DepthRenderer::Render(): X_WC is not a finite rigid transform; pass a proper pose.");
   }
   for (std::size_t k = 0; k < meshes_W.size(); ++k) {

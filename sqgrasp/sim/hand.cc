@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/geometry/pose.h"
 #include "sqgrasp/sim/internal/mujoco_pose.h"
-#include "sqgrasp/sim/internal/rigid_transform.h"
 #include "sqgrasp/sim/internal/world.h"
 #include "sqgrasp/sim/internal/world_layout.h"
 #include "sqgrasp/sim/physics.h"
@@ -184,7 +184,7 @@ bool SimWorld::Impl::Held(int* object) const {
 }
 
 GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregrasp_m) {
-  if (!internal::IsRigidTransform(X_WG)) {
+  if (!IsRigidTransform(X_WG)) {
     throw std::invalid_argument("SimWorld::ExecuteGrasp(): X_WG is not a finite rigid transform.");
   }
   if (!std::isfinite(pregrasp_m) || pregrasp_m < 0.0) {

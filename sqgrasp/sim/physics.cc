@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "sqgrasp/common/option_checks.h"
+#include "sqgrasp/geometry/pose.h"
 #include "sqgrasp/sim/internal/mjcf.h"
 #include "sqgrasp/sim/internal/mujoco_pose.h"
-#include "sqgrasp/sim/internal/rigid_transform.h"
 #include "sqgrasp/sim/internal/world.h"
 #include "sqgrasp/sim/internal/world_layout.h"
 
@@ -236,7 +236,7 @@ std::unique_ptr<SimWorld> SimWorld::Create(const std::vector<ObjectType>& object
   }
   for (std::size_t i = 0; i < objects.size(); ++i) {
     internal::CheckObject(objects[i], static_cast<int>(i));
-    if (!internal::IsRigidTransform(X_WO[i])) {
+    if (!IsRigidTransform(X_WO[i])) {
       throw std::invalid_argument("SimWorld::Create(): pose " + std::to_string(i) +
                                   " is not a finite rigid transform.");
     }

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "sqgrasp/geometry/pose.h"
+
 namespace sqgrasp::sim {
 namespace {
 
@@ -20,13 +22,10 @@ const char* ScenarioName(Scenario scenario) {
 // {"position_m": [x, y, z], "orientation_wxyz": [w, x, y, z]} with w >= 0
 // (q and −q are the same rotation; one of them keeps the output stable).
 Json PoseJson(const Eigen::Isometry3d& X) {
-  const Eigen::Matrix3d R = X.linear();
-  Eigen::Quaterniond q(R);
-  q.normalize();
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector4d q = QuaternionWxyz(X.linear());
   const Eigen::Vector3d p = X.translation();
   return {{"position_m", Json::array({p.x(), p.y(), p.z()})},
-          {"orientation_wxyz", Json::array({q.w(), q.x(), q.y(), q.z()})}};
+          {"orientation_wxyz", Json::array({q[0], q[1], q[2], q[3]})}};
 }
 
 Json AttemptJson(const AttemptRecord& a) {
