@@ -452,6 +452,205 @@ std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
   return component;
 }
 
+// Bad input: non-finite points, or points the finest cell grid cannot
+// index (its coordinates must fit PackCell's 21 bits per axis).
+void CheckSegmentationInput(Span<const Eigen::Vector3d> points,
+                            const SegmentationOptions& options) {
+  const double finest_cell = std::min({options.voxel_size_m, options.table_patch_gap_m,
+                                       options.cluster_tolerance_m, options.normal_radius_m});
+  const double max_coordinate = 0.9 * static_cast<double>(1 << 20) * finest_cell;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) {
+      throw std::invalid_argument("SegmentScene(): point " + std::to_string(i) +
+                                  " is not finite; drop NaN/Inf points first (ReadPointCloud "
+                                  "does).");
+    }
+    if (points[i].cwiseAbs().maxCoeff() > max_coordinate) {
+      throw std::invalid_argument(
+          "SegmentScene(): point " + std::to_string(i) + " lies " +
+          std::to_string(points[i].cwiseAbs().maxCoeff()) + " m from the origin, beyond the " +
+          std::to_string(max_coordinate) + " m the " + std::to_string(finest_cell) +
+          " m grid can index; pass metres, or larger cells.");
+    }
+  }
+}
+
+// The table: its plane and the voxel cells of its patch.
+struct TablePatch {
+  Plane plane;
+  std::vector<int> cells;
+};
+
+// RANSAC, least-squares refit on the inliers, the largest connected patch
+// of inliers (by cells, i.e. area), refit on the patch. Empty, with the
+// reason in *why, when there is no table.
+std::optional<TablePatch> FindTablePatch(const std::vector<Eigen::Vector3d>& cells,
+                                         const Eigen::Vector3d& sensor_origin,
+                                         const SegmentationOptions& options, std::string* why) {
+  if (cells.size() < 3) {
+    *why = std::to_string(cells.size()) + " voxel cell(s) of " +
+           std::to_string(options.voxel_size_m) + " m hold the " +
+           (options.crop_box ? "points inside the crop box (widen it)" : "cloud") +
+           ": a table needs at least 3";
+    return std::nullopt;
+  }
+  const std::optional<PlaneHypothesis> hypothesis = RansacPlane(cells, sensor_origin, options);
+  if (!hypothesis) {
+    *why = "no plane facing the sensor was found";
+    return std::nullopt;
+  }
+  auto inliers_of = [&](const Eigen::Vector3d& normal, double offset) {
+    std::vector<int> inliers;
+    for (int c = 0; c < static_cast<int>(cells.size()); ++c) {
+      if (std::abs(normal.dot(cells[c]) + offset) <= options.table_distance_m) inliers.push_back(c);
+    }
+    return inliers;
+  };
+  std::vector<int> inliers = inliers_of(hypothesis->normal, hypothesis->offset);
+  std::optional<Plane> plane = FitPlane(cells, inliers, sensor_origin);
+  if (plane) inliers = inliers_of(plane->normal(), plane->offset());
+  std::vector<Eigen::Vector3d> inlier_points;
+  inlier_points.reserve(inliers.size());
+  for (int c : inliers) inlier_points.push_back(cells[c]);
+  int num_patches = 0;
+  const std::vector<int> patch_of =
+      GridComponents(inlier_points, options.table_patch_gap_m, &num_patches);
+  std::vector<int> patch_size(num_patches, 0);
+  for (size_t k = 0; k < inliers.size(); ++k) ++patch_size[patch_of[k]];  // cells: area
+  const int largest =
+      static_cast<int>(std::max_element(patch_size.begin(), patch_size.end()) - patch_size.begin());
+  std::vector<int> patch;
+  for (size_t k = 0; k < inliers.size(); ++k) {
+    if (patch_of[k] == largest) patch.push_back(inliers[k]);
+  }
+  plane = FitPlane(cells, patch, sensor_origin);
+  if (!plane || patch.size() < 3) {
+    *why = "the plane found has fewer than 3 cells";
+    return std::nullopt;
+  }
+  return TablePatch{*plane, std::move(patch)};
+}
+
+// Coordinates (u, v) on a plane: u and v orthonormal in it, with n = u × v.
+class PlaneCoordinates {
+ public:
+  explicit PlaneCoordinates(const Plane& plane)
+      : n_(plane.normal()),
+        u_(n_.cross(std::abs(n_.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
+               .normalized()),
+        v_(n_.cross(u_)),
+        on_plane_(-plane.offset() * n_) {}
+  Eigen::Vector2d operator()(const Eigen::Vector3d& p) const {
+    return Eigen::Vector2d(u_.dot(p), v_.dot(p));
+  }
+  // The point of the plane at (u, v).
+  Eigen::Vector3d PointAt(const Eigen::Vector2d& q) const {
+    return on_plane_ + q.x() * u_ + q.y() * v_;
+  }
+
+ private:
+  Eigen::Vector3d n_, u_, v_, on_plane_;
+};
+
+// The cells inside the table's hull prism (table and object cells), and
+// among them the object cells: above object_min_height_m and at most
+// object_max_height_m above the plane.
+struct CellsOverTable {
+  std::vector<char> inside;
+  std::vector<int> object_cells;
+};
+CellsOverTable CellsInHullPrism(const std::vector<Eigen::Vector3d>& cells,
+                                const std::vector<Eigen::Vector2d>& hull,
+                                const PlaneCoordinates& table_2d, const Plane& plane,
+                                const SegmentationOptions& options) {
+  CellsOverTable out;
+  out.inside.assign(cells.size(), 0);
+  for (int c = 0; c < static_cast<int>(cells.size()); ++c) {
+    if (!ConvexPolygonContains(hull, table_2d(cells[c]))) continue;
+    out.inside[c] = 1;
+    const double height = plane.SignedDistance(cells[c]);
+    if (height > options.object_min_height_m && height <= options.object_max_height_m) {
+      out.object_cells.push_back(c);
+    }
+  }
+  return out;
+}
+
+// Objects: the components of the object cells (by the mode) with at least
+// min_object_points input points and a top at least object_min_top_m high,
+// in decreasing order of points; fills each object's cell centroids and
+// returns the object of every cell (−1: none).
+std::vector<int> SplitObjects(const VoxelGrid& voxels, const std::vector<int>& object_cells,
+                              const Plane& plane, const Eigen::Vector3d& sensor_origin,
+                              const SegmentationOptions& options,
+                              std::vector<SceneObject>* objects) {
+  const std::vector<Eigen::Vector3d>& cells = voxels.centroids;
+  std::vector<Eigen::Vector3d> object_points;
+  object_points.reserve(object_cells.size());
+  for (int c : object_cells) object_points.push_back(cells[c]);
+  int num_components = 0;
+  std::vector<int> component_of;
+  if (options.mode == SegmentationMode::kEuclidean) {
+    component_of = Components(object_points, options.cluster_tolerance_m, &num_components);
+  } else {
+    component_of = TouchingComponents(object_points, sensor_origin, options, &num_components);
+  }
+
+  // Input-point counts decide which components are objects, and their order.
+  std::vector<int> component_points(num_components, 0);
+  std::vector<double> component_top(num_components, 0.0);
+  for (size_t k = 0; k < object_cells.size(); ++k) {
+    component_points[component_of[k]] += voxels.counts[object_cells[k]];
+    component_top[component_of[k]] =
+        std::max(component_top[component_of[k]], plane.SignedDistance(object_points[k]));
+  }
+  std::vector<int> order;
+  for (int k = 0; k < num_components; ++k) {
+    if (component_points[k] >= options.min_object_points &&
+        component_top[k] >= options.object_min_top_m) {
+      order.push_back(k);
+    }
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return component_points[a] > component_points[b]; });
+  std::vector<int> object_of_component(num_components, -1);
+  for (size_t rank = 0; rank < order.size(); ++rank) {
+    object_of_component[order[rank]] = static_cast<int>(rank);
+  }
+  std::vector<int> object_of_cell(cells.size(), -1);
+  objects->resize(order.size());
+  for (size_t k = 0; k < object_cells.size(); ++k) {
+    const int object = object_of_component[component_of[k]];
+    if (object < 0) continue;
+    object_of_cell[object_cells[k]] = object;
+    (*objects)[object].cell_points.push_back(object_points[k]);
+  }
+  return object_of_cell;
+}
+
+// Per-point labels: an object's points above the plane, the table's within
+// table_distance_m of it (inside the hull prism); the objects' input points
+// and bounds.
+void LabelPoints(Span<const Eigen::Vector3d> points, const VoxelGrid& voxels,
+                 const std::vector<char>& inside, const std::vector<int>& object_of_cell,
+                 const Plane& plane, const SegmentationOptions& options, Segmentation* result,
+                 int* num_table_points) {
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int c = voxels.cell_of_point[i];
+    if (c < 0 || !inside[c]) continue;
+    const double height = plane.SignedDistance(points[i]);
+    const int object = object_of_cell[c];
+    if (object >= 0 && height > 0.0) {
+      result->labels[i] = kFirstObjectLabel + static_cast<std::uint32_t>(object);
+      result->objects[object].point_indices.push_back(static_cast<int>(i));
+      result->objects[object].bounds.extend(points[i]);
+    } else if (std::abs(height) <= options.table_distance_m) {
+      result->labels[i] = kTableLabel;
+      ++*num_table_points;
+    }
+  }
+}
+
 }  // namespace
 
 std::string ToString(SegmentationMode mode) {
@@ -541,173 +740,44 @@ Segmentation SegmentScene(const CloudView& cloud, const SegmentationOptions& opt
   cloud.Validate("SegmentScene()");
   const Span<const Eigen::Vector3d> points = cloud.points;
   const Eigen::Vector3d& sensor_origin = cloud.sensor_origin;
-  // Cell coordinates must fit PackCell's 21 bits per axis at the finest cell.
-  const double finest_cell = std::min({options.voxel_size_m, options.table_patch_gap_m,
-                                       options.cluster_tolerance_m, options.normal_radius_m});
-  const double max_coordinate = 0.9 * static_cast<double>(1 << 20) * finest_cell;
-  for (size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].allFinite()) {
-      throw std::invalid_argument("SegmentScene(): point " + std::to_string(i) +
-                                  " is not finite; drop NaN/Inf points first (ReadPointCloud "
-                                  "does).");
-    }
-    if (points[i].cwiseAbs().maxCoeff() > max_coordinate) {
-      throw std::invalid_argument(
-          "SegmentScene(): point " + std::to_string(i) + " lies " +
-          std::to_string(points[i].cwiseAbs().maxCoeff()) + " m from the origin, beyond the " +
-          std::to_string(max_coordinate) + " m the " + std::to_string(finest_cell) +
-          " m grid can index; pass metres, or larger cells.");
-    }
-  }
+  CheckSegmentationInput(points, options);
   Segmentation result;
   result.labels.assign(points.size(), kBackgroundLabel);
-  auto finish = [&]() {
+  auto no_table = [&](const std::string& why) {
+    result.status = SegmentationStatus::kNoTable;
+    result.message = why;
     result.time_ms = stopwatch.ElapsedMs();
     return result;
   };
 
   const VoxelGrid voxels = Voxelize(points, options.crop_box, options.voxel_size_m);
   const std::vector<Eigen::Vector3d>& cells = voxels.centroids;
-
-  // Table: RANSAC, least-squares refit on the inliers, largest connected
-  // patch, refit on the patch.
-  if (cells.size() < 3) {
-    result.status = SegmentationStatus::kNoTable;
-    result.message = std::to_string(cells.size()) + " voxel cell(s) of " +
-                     std::to_string(options.voxel_size_m) + " m hold the " +
-                     (options.crop_box ? "points inside the crop box (widen it)" : "cloud") +
-                     ": a table needs at least 3";
-    return finish();
-  }
-  const std::optional<PlaneHypothesis> hypothesis = RansacPlane(cells, sensor_origin, options);
-  if (!hypothesis) {
-    result.status = SegmentationStatus::kNoTable;
-    result.message = "no plane facing the sensor was found";
-    return finish();
-  }
-  auto inliers_of = [&](const Eigen::Vector3d& normal, double offset) {
-    std::vector<int> inliers;
-    for (int c = 0; c < static_cast<int>(cells.size()); ++c) {
-      if (std::abs(normal.dot(cells[c]) + offset) <= options.table_distance_m) inliers.push_back(c);
-    }
-    return inliers;
-  };
-  std::vector<int> inliers = inliers_of(hypothesis->normal, hypothesis->offset);
-  std::optional<Plane> plane = FitPlane(cells, inliers, sensor_origin);
-  if (plane) inliers = inliers_of(plane->normal(), plane->offset());
-  std::vector<Eigen::Vector3d> inlier_points;
-  inlier_points.reserve(inliers.size());
-  for (int c : inliers) inlier_points.push_back(cells[c]);
-  int num_patches = 0;
-  const std::vector<int> patch_of =
-      GridComponents(inlier_points, options.table_patch_gap_m, &num_patches);
-  std::vector<int> patch_size(num_patches, 0);
-  for (size_t k = 0; k < inliers.size(); ++k) ++patch_size[patch_of[k]];  // cells: area
-  const int largest =
-      static_cast<int>(std::max_element(patch_size.begin(), patch_size.end()) - patch_size.begin());
-  std::vector<int> patch;
-  for (size_t k = 0; k < inliers.size(); ++k) {
-    if (patch_of[k] == largest) patch.push_back(inliers[k]);
-  }
-  plane = FitPlane(cells, patch, sensor_origin);
-  if (!plane || patch.size() < 3) {
-    result.status = SegmentationStatus::kNoTable;
-    result.message = "the plane found has fewer than 3 cells";
-    return finish();
-  }
+  std::string why;
+  const std::optional<TablePatch> patch = FindTablePatch(cells, sensor_origin, options, &why);
+  if (!patch) return no_table(why);
+  const Plane& plane = patch->plane;
 
   // Hull of the patch in plane coordinates (u, v).
-  const Eigen::Vector3d n = plane->normal();
-  const Eigen::Vector3d u =
-      n.cross(std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
-          .normalized();
-  const Eigen::Vector3d v = n.cross(u);
-  auto to_2d = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(u.dot(p), v.dot(p)); };
+  const PlaneCoordinates table_2d(plane);
   std::vector<Eigen::Vector2d> patch_2d;
-  patch_2d.reserve(patch.size());
-  for (int c : patch) patch_2d.push_back(to_2d(cells[c]));
+  patch_2d.reserve(patch->cells.size());
+  for (int c : patch->cells) patch_2d.push_back(table_2d(cells[c]));
   const std::vector<Eigen::Vector2d> hull = ConvexHull2d(std::move(patch_2d));
   if (hull.size() < 3) {
-    result.status = SegmentationStatus::kNoTable;
-    result.message = "the table patch of " + std::to_string(patch.size()) +
-                     " cells is degenerate (collinear on the plane)";
-    return finish();
+    return no_table("the table patch of " + std::to_string(patch->cells.size()) +
+                    " cells is degenerate (collinear on the plane)");
   }
-  TableEstimate table{*plane, {}, 0};
-  const Eigen::Vector3d on_plane = -plane->offset() * n;
-  for (const Eigen::Vector2d& q : hull) table.hull_m.push_back(on_plane + q.x() * u + q.y() * v);
+  TableEstimate table{plane, {}, 0};
+  for (const Eigen::Vector2d& q : hull) table.hull_m.push_back(table_2d.PointAt(q));
 
-  // Cells inside the hull prism: table cells and object cells.
-  std::vector<char> inside(cells.size(), 0);
-  std::vector<int> object_cells;
-  for (int c = 0; c < static_cast<int>(cells.size()); ++c) {
-    if (!ConvexPolygonContains(hull, to_2d(cells[c]))) continue;
-    inside[c] = 1;
-    const double height = plane->SignedDistance(cells[c]);
-    if (height > options.object_min_height_m && height <= options.object_max_height_m) {
-      object_cells.push_back(c);
-    }
-  }
-
-  // Objects: components of the object cells.
-  std::vector<Eigen::Vector3d> object_points;
-  object_points.reserve(object_cells.size());
-  for (int c : object_cells) object_points.push_back(cells[c]);
-  int num_components = 0;
-  std::vector<int> component_of;
-  if (options.mode == SegmentationMode::kEuclidean) {
-    component_of = Components(object_points, options.cluster_tolerance_m, &num_components);
-  } else {
-    component_of = TouchingComponents(object_points, sensor_origin, options, &num_components);
-  }
-
-  // Input-point counts decide which components are objects, and their order.
-  std::vector<int> component_points(num_components, 0);
-  std::vector<double> component_top(num_components, 0.0);
-  for (size_t k = 0; k < object_cells.size(); ++k) {
-    component_points[component_of[k]] += voxels.counts[object_cells[k]];
-    component_top[component_of[k]] =
-        std::max(component_top[component_of[k]], plane->SignedDistance(object_points[k]));
-  }
-  std::vector<int> order;
-  for (int k = 0; k < num_components; ++k) {
-    if (component_points[k] >= options.min_object_points &&
-        component_top[k] >= options.object_min_top_m) {
-      order.push_back(k);
-    }
-  }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return component_points[a] > component_points[b]; });
-  std::vector<int> object_of_component(num_components, -1);
-  for (size_t rank = 0; rank < order.size(); ++rank) {
-    object_of_component[order[rank]] = static_cast<int>(rank);
-  }
-  std::vector<int> object_of_cell(cells.size(), -1);
-  result.objects.resize(order.size());
-  for (size_t k = 0; k < object_cells.size(); ++k) {
-    const int object = object_of_component[component_of[k]];
-    if (object < 0) continue;
-    object_of_cell[object_cells[k]] = object;
-    result.objects[object].cell_points.push_back(object_points[k]);
-  }
-
-  // Per-point labels.
-  for (size_t i = 0; i < points.size(); ++i) {
-    const int c = voxels.cell_of_point[i];
-    if (c < 0 || !inside[c]) continue;
-    const double height = plane->SignedDistance(points[i]);
-    const int object = object_of_cell[c];
-    if (object >= 0 && height > 0.0) {
-      result.labels[i] = kFirstObjectLabel + static_cast<std::uint32_t>(object);
-      result.objects[object].point_indices.push_back(static_cast<int>(i));
-      result.objects[object].bounds.extend(points[i]);
-    } else if (std::abs(height) <= options.table_distance_m) {
-      result.labels[i] = kTableLabel;
-      ++table.num_points;
-    }
-  }
+  const CellsOverTable over_table = CellsInHullPrism(cells, hull, table_2d, plane, options);
+  const std::vector<int> object_of_cell =
+      SplitObjects(voxels, over_table.object_cells, plane, sensor_origin, options, &result.objects);
+  LabelPoints(points, voxels, over_table.inside, object_of_cell, plane, options, &result,
+              &table.num_points);
   result.table = std::move(table);
-  return finish();
+  result.time_ms = stopwatch.ElapsedMs();
+  return result;
 }
 
 std::vector<std::uint32_t> LabelsPerFilePoint(const std::vector<std::uint32_t>& labels,

@@ -61,6 +61,54 @@ std::vector<Eigen::Vector3d> ObstaclePoints(Span<const Eigen::Vector3d> points,
   return obstacles;
 }
 
+// The grasps of scene object k, whose model is `model` in the world: none
+// when the model's centre lies outside the object's silhouette (the fit does
+// not describe it), else the best top_per_object of PlanObjectGrasps().
+void PlanOneObject(const CollisionWorld& world, int model, const SceneObject& segment,
+                   const Eigen::Vector3d& sensor_origin, const PlannerOptions& options, int k,
+                   PlannedObject* out) {
+  if (options.max_centre_outside_silhouette_m >= 0.0) {
+    const double outside = internal::CentreOutsideSilhouette(
+        segment.cell_points, world.objects()[model].center_W(), sensor_origin);
+    if (outside > options.max_centre_outside_silhouette_m) {
+      out->no_grasp_reason =
+          "the model's centre lies " + FormatNumber(outside) +
+          " m outside the object's silhouette (more than max_centre_outside_silhouette_m " +
+          FormatNumber(options.max_centre_outside_silhouette_m) +
+          "): the fit does not describe the object (e.g. the concave inside of a cup), so it "
+          "is not grasped";
+      return;
+    }
+  }
+  ObjectGrasps grasps = PlanObjectGrasps(world, model, options.gripper, options.grasp);
+  out->num_grasps = static_cast<int>(grasps.grasps.size());
+  out->num_hypotheses = grasps.num_hypotheses;
+  out->rejected = grasps.rejected;
+  out->no_grasp_reason = grasps.no_grasp_reason;
+  if (options.top_per_object > 0 &&
+      grasps.grasps.size() > static_cast<std::size_t>(options.top_per_object)) {
+    grasps.grasps.resize(options.top_per_object);
+  }
+  for (Grasp& grasp : grasps.grasps) grasp.object_index = k;
+  out->grasps = std::move(grasps.grasps);
+}
+
+// Every kept grasp in one ranking, best first (ties in object order), and
+// the object to pick first: the best grasp's.
+void RankGrasps(PlanResult* result) {
+  for (std::size_t k = 0; k < result->objects.size(); ++k) {
+    for (std::size_t g = 0; g < result->objects[k].grasps.size(); ++g) {
+      result->ranking.push_back({static_cast<int>(k), static_cast<int>(g)});
+    }
+  }
+  std::stable_sort(result->ranking.begin(), result->ranking.end(),
+                   [&](const RankedGrasp& l, const RankedGrasp& r) {
+                     return result->objects[l.object].grasps[l.grasp].score >
+                            result->objects[r.object].grasps[r.grasp].score;
+                   });
+  if (!result->ranking.empty()) result->pick_first = result->ranking.front().object;
+}
+
 }  // namespace
 
 void PlannerOptions::Validate() const {
@@ -166,46 +214,12 @@ PlanResult Planner::Plan(const CloudView& cloud) const {
         options_.scene.num_threads);
     auto plan_one = [&](std::size_t k) {
       if (model_of[k] < 0) return;
-      if (options_.max_centre_outside_silhouette_m >= 0.0) {
-        const double outside =
-            internal::CentreOutsideSilhouette(result.scene.segmentation.objects[k].cell_points,
-                                              models[model_of[k]].center_W(), sensor_origin);
-        if (outside > options_.max_centre_outside_silhouette_m) {
-          result.objects[k].no_grasp_reason =
-              "the model's centre lies " + FormatNumber(outside) +
-              " m outside the object's silhouette (more than max_centre_outside_silhouette_m " +
-              FormatNumber(options_.max_centre_outside_silhouette_m) +
-              "): the fit does not describe the object (e.g. the concave inside of a cup), so it "
-              "is not grasped";
-          return;
-        }
-      }
-      ObjectGrasps grasps = PlanObjectGrasps(world, model_of[k], options_.gripper, options_.grasp);
-      PlannedObject& out = result.objects[k];
-      out.num_grasps = static_cast<int>(grasps.grasps.size());
-      out.num_hypotheses = grasps.num_hypotheses;
-      out.rejected = grasps.rejected;
-      out.no_grasp_reason = grasps.no_grasp_reason;
-      if (options_.top_per_object > 0 &&
-          grasps.grasps.size() > static_cast<std::size_t>(options_.top_per_object)) {
-        grasps.grasps.resize(options_.top_per_object);
-      }
-      for (Grasp& grasp : grasps.grasps) grasp.object_index = static_cast<int>(k);
-      out.grasps = std::move(grasps.grasps);
+      PlanOneObject(world, model_of[k], result.scene.segmentation.objects[k], sensor_origin,
+                    options_, static_cast<int>(k), &result.objects[k]);
     };
     ParallelForEach(fits.size(), options_.scene.num_threads, plan_one);
   }
-  for (std::size_t k = 0; k < result.objects.size(); ++k) {
-    for (std::size_t g = 0; g < result.objects[k].grasps.size(); ++g) {
-      result.ranking.push_back({static_cast<int>(k), static_cast<int>(g)});
-    }
-  }
-  std::stable_sort(result.ranking.begin(), result.ranking.end(),
-                   [&](const RankedGrasp& l, const RankedGrasp& r) {
-                     return result.objects[l.object].grasps[l.grasp].score >
-                            result.objects[r.object].grasps[r.grasp].score;
-                   });
-  if (!result.ranking.empty()) result.pick_first = result.ranking.front().object;
+  RankGrasps(&result);
   const Stopwatch::Clock::time_point done = Stopwatch::Clock::now();
   result.grasps_ms = Stopwatch::MillisecondsBetween(fitted, done);
   result.total_ms = Stopwatch::MillisecondsBetween(stopwatch.start(), done);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/assert.h"
 #include "sqgrasp/common/format.h"
 #include "sqgrasp/common/hash.h"
 #include "sqgrasp/common/option_checks.h"
@@ -89,6 +90,114 @@ class Reader {
   std::size_t at_ = 0;
   std::string source_;
 };
+
+// Throws the reader's error for a map that is not sound.
+struct CorruptMap {
+  const std::string& source;
+  [[noreturn]] void operator()(const std::string& problem) const {
+    throw std::invalid_argument("reachability map " + source + ": " + problem);
+  }
+};
+
+// What a map file's header says, checked against itself: the sampling
+// options, the grid they make (exactly as Build() makes it) and the counts.
+struct MapHeader {
+  std::string robot;
+  ReachMapOptions options;
+  int cells_per_axis = 0;
+  int dof = 0;
+  double grid_min_m = 0.0;
+  bool self_collision_checked = false;
+  std::uint64_t num_voxels = 0;
+  std::uint64_t num_poses = 0;
+};
+
+MapHeader ReadMapHeader(Reader* in, const CorruptMap& bad) {
+  in->GetString(sizeof(kMagic), "header");
+  const auto version = in->Get<std::uint32_t>("header");
+  if (version != kFormatVersion) {
+    bad("format version " + std::to_string(version) + ", this sqgrasp reads version " +
+        std::to_string(kFormatVersion) + "; build the map again.");
+  }
+  MapHeader header;
+  const auto name_size = in->Get<std::uint32_t>("header");
+  if (name_size > 256) bad("robot name of " + std::to_string(name_size) + " bytes; corrupt file.");
+  header.robot = in->GetString(name_size, "header");
+  header.options.resolution_m = in->Get<double>("header");
+  header.options.radius_m = in->Get<double>("header");
+  header.options.azimuth_samples = in->Get<std::int32_t>("header");
+  header.options.elevation_samples = in->Get<std::int32_t>("header");
+  header.options.roll_samples = in->Get<std::int32_t>("header");
+  header.cells_per_axis = in->Get<std::int32_t>("header");
+  header.dof = in->Get<std::int32_t>("header");
+  header.grid_min_m = in->Get<double>("header");
+  const auto collision_checked = in->Get<std::uint8_t>("header");
+  header.num_voxels = in->Get<std::uint64_t>("header");
+  header.num_poses = in->Get<std::uint64_t>("header");
+  const ReachMapOptions& options = header.options;
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    bad(std::string("corrupt header (") + e.what() + ")");
+  }
+  if (header.dof < 1 || header.dof > 32) {
+    bad("corrupt header (" + std::to_string(header.dof) + " joints).");
+  }
+  if (collision_checked > 1) {
+    bad("corrupt header (collision flag " + std::to_string(collision_checked) + ", not 0 or 1).");
+  }
+  header.self_collision_checked = collision_checked == 1;
+  const int n = header.cells_per_axis;
+  const int cells = CellsPerAxis(options);
+  if (n != cells || header.grid_min_m != GridMin(options, cells)) {
+    bad("corrupt header (a grid of " + std::to_string(n) + " cells per axis from " +
+        FormatNumber(header.grid_min_m) + " m; radius " + FormatNumber(options.radius_m) +
+        " m and resolution " + FormatNumber(options.resolution_m) + " m make " +
+        std::to_string(cells) + " from " + FormatNumber(GridMin(options, cells)) + " m).");
+  }
+  if (header.num_voxels != static_cast<std::uint64_t>(n) * n * n ||
+      header.num_poses >
+          header.num_voxels * static_cast<std::uint64_t>(options.poses_per_sphere())) {
+    bad("corrupt header (grid of " + std::to_string(n) + " per axis, " +
+        std::to_string(header.num_voxels) + " voxels, " + std::to_string(header.num_poses) +
+        " poses).");
+  }
+  return header;
+}
+
+// The arrays must agree with each other (a checksum only guards against
+// accidents): offsets that cover the poses, an RI per voxel that matches its
+// count, increasing pose indices in range, finite joint solutions (Build()
+// stores only those: they are IK seeds).
+void CheckMapArrays(const std::vector<float>& ri, const std::vector<std::uint32_t>& first_pose,
+                    const std::vector<std::uint16_t>& pose_index, const std::vector<float>& joints,
+                    int per_sphere, std::uint64_t num_poses, int dof, const CorruptMap& bad) {
+  const std::size_t num_voxels = ri.size();
+  if (first_pose.front() != 0 || first_pose.back() != num_poses) {
+    bad("pose offsets do not cover the poses; corrupt file.");
+  }
+  for (std::size_t v = 0; v < num_voxels; ++v) {
+    const std::uint32_t count = first_pose[v + 1] - first_pose[v];
+    if (first_pose[v + 1] < first_pose[v] || count > static_cast<std::uint32_t>(per_sphere) ||
+        ri[v] != ReachabilityIndex(count, per_sphere)) {
+      bad("voxel " + std::to_string(v) + " is inconsistent; corrupt file.");
+    }
+  }
+  for (std::size_t v = 0; v < num_voxels; ++v) {
+    for (std::uint32_t i = first_pose[v]; i < first_pose[v + 1]; ++i) {
+      if (pose_index[i] >= per_sphere) bad("a pose index is out of range; corrupt file.");
+      if (i > first_pose[v] && pose_index[i] <= pose_index[i - 1]) {
+        bad("voxel " + std::to_string(v) + "'s pose indices are not increasing; corrupt file.");
+      }
+    }
+  }
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    if (!std::isfinite(joints[i])) {
+      bad("joint angle " + std::to_string(i % dof) + " of reachable pose " +
+          std::to_string(i / dof) + " is not finite; corrupt file.");
+    }
+  }
+}
 
 }  // namespace
 
@@ -279,11 +388,10 @@ ReachabilityMap ReachabilityMap::Build(const Arm& arm, const ReachMapOptions& op
     if ((c - arm.reach_center_B).norm() <= skip_beyond) {
       for (int p = 0; p < per_sphere; ++p) {
         if (!arm.solve(SpherePoseTransform(options, map.sphere_poses_[p], c), q)) continue;
-        if (q->size() != arm.dof || !q->allFinite()) {
-          throw std::logic_error("ReachabilityMap::Build(): the solver of " + arm.name +
-                                 " returned a solution that is not " + std::to_string(arm.dof) +
-                                 " finite joint angles.");
-        }
+        SQGRASP_DEMAND(q->size() == arm.dof && q->allFinite(),
+                       "the IK solver of " << arm.name << " returned " << q->size()
+                                           << " joint angles (finite: " << q->allFinite()
+                                           << ") for an arm of " << arm.dof << " joints");
         reachable[v].push_back(static_cast<std::uint16_t>(p));
         for (int a = 0; a < arm.dof; ++a) joints[v].push_back(static_cast<float>((*q)[a]));
       }
@@ -335,102 +443,33 @@ std::string ReachabilityMap::Serialize() const {
 }
 
 ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std::string& source) {
-  auto bad = [&source](const std::string& problem) {
-    throw std::invalid_argument("reachability map " + source + ": " + problem);
-  };
+  const CorruptMap bad{source};
   if (bytes.size() < sizeof(kMagic) + 4 + 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) {
     bad("not an sqgrasp reachability map (no SQGRMAP header); build one with `sqgrasp reach "
         "build`.");
   }
   const std::size_t body = bytes.size() - sizeof(std::uint64_t);
   Reader in(bytes, body, source);
-  in.GetString(sizeof(kMagic), "header");
-  const auto version = in.Get<std::uint32_t>("header");
-  if (version != kFormatVersion) {
-    bad("format version " + std::to_string(version) + ", this sqgrasp reads version " +
-        std::to_string(kFormatVersion) + "; build the map again.");
-  }
-  ReachabilityMap map;
-  const auto name_size = in.Get<std::uint32_t>("header");
-  if (name_size > 256) bad("robot name of " + std::to_string(name_size) + " bytes; corrupt file.");
-  map.robot_ = in.GetString(name_size, "header");
-  map.options_.resolution_m = in.Get<double>("header");
-  map.options_.radius_m = in.Get<double>("header");
-  map.options_.azimuth_samples = in.Get<std::int32_t>("header");
-  map.options_.elevation_samples = in.Get<std::int32_t>("header");
-  map.options_.roll_samples = in.Get<std::int32_t>("header");
-  map.n_ = in.Get<std::int32_t>("header");
-  map.dof_ = in.Get<std::int32_t>("header");
-  map.min_ = in.Get<double>("header");
-  const auto collision_checked = in.Get<std::uint8_t>("header");
-  const auto num_voxels = in.Get<std::uint64_t>("header");
-  const auto num_poses = in.Get<std::uint64_t>("header");
-  try {
-    map.options_.Validate();
-  } catch (const std::invalid_argument& e) {
-    bad(std::string("corrupt header (") + e.what() + ")");
-  }
-  if (map.dof_ < 1 || map.dof_ > 32) {
-    bad("corrupt header (" + std::to_string(map.dof_) + " joints).");
-  }
-  if (collision_checked > 1) {
-    bad("corrupt header (collision flag " + std::to_string(collision_checked) + ", not 0 or 1).");
-  }
-  map.self_collision_checked_ = collision_checked == 1;
-  // The grid follows from the sampling, exactly as Build() makes it.
-  const int cells = CellsPerAxis(map.options_);
-  if (map.n_ != cells || map.min_ != GridMin(map.options_, cells)) {
-    bad("corrupt header (a grid of " + std::to_string(map.n_) + " cells per axis from " +
-        FormatNumber(map.min_) + " m; radius " + FormatNumber(map.options_.radius_m) +
-        " m and resolution " + FormatNumber(map.options_.resolution_m) + " m make " +
-        std::to_string(cells) + " from " + FormatNumber(GridMin(map.options_, cells)) + " m).");
-  }
-  if (num_voxels != static_cast<std::uint64_t>(map.n_) * map.n_ * map.n_ ||
-      num_poses > num_voxels * static_cast<std::uint64_t>(map.options_.poses_per_sphere())) {
-    bad("corrupt header (grid of " + std::to_string(map.n_) + " per axis, " +
-        std::to_string(num_voxels) + " voxels, " + std::to_string(num_poses) + " poses).");
-  }
-  if (Fnv1a(bytes.data(), body) != [&] {
-        std::uint64_t stored;
-        std::memcpy(&stored, bytes.data() + body, sizeof(stored));
-        return stored;
-      }()) {
+  const MapHeader header = ReadMapHeader(&in, bad);
+  std::uint64_t stored_checksum;
+  std::memcpy(&stored_checksum, bytes.data() + body, sizeof(stored_checksum));
+  if (Fnv1a(bytes.data(), body) != stored_checksum) {
     bad("checksum mismatch; the file is corrupt or incomplete, build it again.");
   }
-  map.ri_ = in.GetArray<float>(num_voxels, "RI array");
-  map.first_pose_ = in.GetArray<std::uint32_t>(num_voxels + 1, "pose offsets");
-  map.pose_index_ = in.GetArray<std::uint16_t>(num_poses, "pose indices");
-  map.joints_ = in.GetArray<float>(map.dof_ * num_poses, "joint solutions");
+  ReachabilityMap map;
+  map.robot_ = header.robot;
+  map.options_ = header.options;
+  map.n_ = header.cells_per_axis;
+  map.dof_ = header.dof;
+  map.min_ = header.grid_min_m;
+  map.self_collision_checked_ = header.self_collision_checked;
+  map.ri_ = in.GetArray<float>(header.num_voxels, "RI array");
+  map.first_pose_ = in.GetArray<std::uint32_t>(header.num_voxels + 1, "pose offsets");
+  map.pose_index_ = in.GetArray<std::uint16_t>(header.num_poses, "pose indices");
+  map.joints_ = in.GetArray<float>(map.dof_ * header.num_poses, "joint solutions");
   if (in.position() != body) bad("trailing bytes after the arrays; corrupt file.");
-  // The arrays must agree with each other (a checksum only guards against
-  // accidents).
-  const int per_sphere = map.options_.poses_per_sphere();
-  if (map.first_pose_.front() != 0 || map.first_pose_.back() != num_poses) {
-    bad("pose offsets do not cover the poses; corrupt file.");
-  }
-  for (std::size_t v = 0; v < num_voxels; ++v) {
-    const std::uint32_t count = map.first_pose_[v + 1] - map.first_pose_[v];
-    if (map.first_pose_[v + 1] < map.first_pose_[v] ||
-        count > static_cast<std::uint32_t>(per_sphere) ||
-        map.ri_[v] != ReachabilityIndex(count, per_sphere)) {
-      bad("voxel " + std::to_string(v) + " is inconsistent; corrupt file.");
-    }
-  }
-  for (std::size_t v = 0; v < num_voxels; ++v) {
-    for (std::uint32_t i = map.first_pose_[v]; i < map.first_pose_[v + 1]; ++i) {
-      if (map.pose_index_[i] >= per_sphere) bad("a pose index is out of range; corrupt file.");
-      if (i > map.first_pose_[v] && map.pose_index_[i] <= map.pose_index_[i - 1]) {
-        bad("voxel " + std::to_string(v) + "'s pose indices are not increasing; corrupt file.");
-      }
-    }
-  }
-  // Build() stores only finite solutions (IK seeds).
-  for (std::size_t i = 0; i < map.joints_.size(); ++i) {
-    if (!std::isfinite(map.joints_[i])) {
-      bad("joint angle " + std::to_string(i % map.dof_) + " of reachable pose " +
-          std::to_string(i / map.dof_) + " is not finite; corrupt file.");
-    }
-  }
+  CheckMapArrays(map.ri_, map.first_pose_, map.pose_index_, map.joints_,
+                 map.options_.poses_per_sphere(), header.num_poses, map.dof_, bad);
   map.sphere_poses_ = SpherePoses(map.options_);
   for (const SpherePose& pose : map.sphere_poses_) {
     map.sphere_rotations_.push_back(
