@@ -237,20 +237,30 @@ void RotationRowsToQuaternion(const Eigen::Quaterniond& q_unit, double q_norm, c
 
 // One residual block per point, with ceres::CauchyLoss. Parameter blocks:
 // shape (a1 a2 a3 e1 e2), centre p_CO, quaternion of R_CO (x y z w).
+// The three parameter blocks of the Ceres problem: shape, position, and a
+// quaternion that Ceres may leave unnormalised (normalised here).
+struct BlockParameters {
+  explicit BlockParameters(double const* const* parameters)
+      : shape(Eigen::Map<const ShapeVector>(parameters[0])),
+        p_CO(Eigen::Map<const Eigen::Vector3d>(parameters[1])),
+        q_norm(Eigen::Map<const Eigen::Quaterniond>(parameters[2]).norm()),
+        q_unit(Eigen::Map<const Eigen::Quaterniond>(parameters[2]).coeffs() / q_norm) {}
+  ShapeVector shape;
+  Eigen::Vector3d p_CO;
+  double q_norm;
+  Eigen::Quaterniond q_unit;
+};
+
 class PointCost final : public ceres::SizedCostFunction<1, 5, 3, 4> {
  public:
   explicit PointCost(const Eigen::Vector3d& p_C) : p_C_(p_C) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const Eigen::Map<const ShapeVector> shape(parameters[0]);
-    const Eigen::Map<const Eigen::Vector3d> p_CO(parameters[1]);
-    const Eigen::Map<const Eigen::Quaterniond> q(parameters[2]);
-    const double q_norm = q.norm();
-    const Eigen::Quaterniond q_unit(q.coeffs() / q_norm);
+    const BlockParameters b(parameters);
     Eigen::Matrix<double, 1, 11> J = Eigen::Matrix<double, 1, 11>::Zero();
-    const PointResidual res = EvaluateResidualWithPose(ResidualKind::kRadial, shape,
-                                                       q_unit.toRotationMatrix(), p_CO, p_C_, &J);
+    const PointResidual res = EvaluateResidualWithPose(
+        ResidualKind::kRadial, b.shape, b.q_unit.toRotationMatrix(), b.p_CO, p_C_, &J);
     // As in our solver, a point at the centre contributes nothing.
     residuals[0] = res.valid ? res.r : 0.0;
     if (jacobians == nullptr) return true;
@@ -259,7 +269,7 @@ class PointCost final : public ceres::SizedCostFunction<1, 5, 3, 4> {
     if (jacobians[1]) Eigen::Map<Eigen::RowVector3d>{jacobians[1]} = J.segment<3>(5);
     if (jacobians[2]) {
       Eigen::Map<Eigen::RowVector4d> J_r_q(jacobians[2]);
-      RotationRowsToQuaternion(q_unit, q_norm, J.tail<3>(), J_r_q);
+      RotationRowsToQuaternion(b.q_unit, b.q_norm, J.tail<3>(), J_r_q);
     }
     return true;
   }
@@ -284,15 +294,11 @@ class AllPointsCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const Eigen::Map<const ShapeVector> shape(parameters[0]);
-    const Eigen::Map<const Eigen::Vector3d> p_CO(parameters[1]);
-    const Eigen::Map<const Eigen::Quaterniond> q(parameters[2]);
-    const double q_norm = q.norm();
-    const Eigen::Quaterniond q_unit(q.coeffs() / q_norm);
+    const BlockParameters b(parameters);
     const bool want_jacobian = jacobians != nullptr;
     Eigen::VectorXd r;
     ResidualJacobian J;
-    EvaluateResidualsWithPose(ResidualKind::kRadial, shape, q_unit.toRotationMatrix(), p_CO,
+    EvaluateResidualsWithPose(ResidualKind::kRadial, b.shape, b.q_unit.toRotationMatrix(), b.p_CO,
                               *points_C_, &r, want_jacobian ? &J : nullptr);
     const Eigen::Index n = r.size();
     // Invalid points (NaN) contribute nothing, as in our solver.
@@ -312,7 +318,7 @@ class AllPointsCost final : public ceres::CostFunction {
     if (jacobians[1]) Eigen::Map<RowMajor3>(jacobians[1], n, 3) = J.middleCols<3>(5);
     if (jacobians[2]) {
       Eigen::Map<RowMajor4> J_r_q(jacobians[2], n, 4);
-      RotationRowsToQuaternion(q_unit, q_norm, J.rightCols<3>(), J_r_q);
+      RotationRowsToQuaternion(b.q_unit, b.q_norm, J.rightCols<3>(), J_r_q);
     }
     return true;
   }

@@ -67,6 +67,15 @@ std::vector<JointVector6> RandomConfigurations(int count, unsigned seed) {
   return qs;
 }
 
+// Every timed benchmark here: microseconds, the aggregates of 5 repetitions.
+void MicrosecondsFiveTimes(benchmark::internal::Benchmark* b) {
+  b->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+}
+// ... run for the UR5 (arm 0) and the Panda (arm 1).
+void ForBothArms(benchmark::internal::Benchmark* b) {
+  MicrosecondsFiveTimes(b->Arg(0)->Arg(1)->ArgName("arm"));
+}
+
 void BM_UrInverseKinematics(benchmark::State& state) {
   const UrParameters ur = state.range(0) == 0 ? Ur5Parameters() : Ur5eParameters();
   std::vector<Eigen::Isometry3d> poses;
@@ -82,13 +91,7 @@ void BM_UrInverseKinematics(benchmark::State& state) {
   }
   state.counters["solutions"] = static_cast<double>(solutions) / static_cast<double>(calls);
 }
-BENCHMARK(BM_UrInverseKinematics)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("arm")
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_UrInverseKinematics)->Apply(ForBothArms);
 
 void BM_UrForwardKinematics(benchmark::State& state) {
   const UrParameters ur = Ur5Parameters();
@@ -99,10 +102,7 @@ void BM_UrForwardKinematics(benchmark::State& state) {
     benchmark::DoNotOptimize(X.matrix().data());
   }
 }
-BENCHMARK(BM_UrForwardKinematics)
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_UrForwardKinematics)->Apply(MicrosecondsFiveTimes);
 
 std::vector<JointVector7> RandomPandaConfigurations(const PandaParameters& panda, int count,
                                                     unsigned seed) {
@@ -131,10 +131,7 @@ void BM_PandaInverseKinematics(benchmark::State& state) {
   }
   state.counters["solutions"] = static_cast<double>(solutions) / static_cast<double>(calls);
 }
-BENCHMARK(BM_PandaInverseKinematics)
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_PandaInverseKinematics)->Apply(MicrosecondsFiveTimes);
 
 void BM_PandaInverseKinematicsSweep(benchmark::State& state) {
   const PandaParameters panda = PandaDefaultParameters();
@@ -156,9 +153,7 @@ void BM_PandaInverseKinematicsSweep(benchmark::State& state) {
 BENCHMARK(BM_PandaInverseKinematicsSweep)
     ->Arg(36)
     ->ArgName("q7_samples")
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+    ->Apply(MicrosecondsFiveTimes);
 
 KinematicChain BundledChain(int arm) {
   return RobotModel::Load(arm == 0 ? "ur5" : "panda").chain();
@@ -200,13 +195,7 @@ void BM_KdlIk(benchmark::State& state) {
   state.counters["solved"] = static_cast<double>(solved) / static_cast<double>(calls);
   state.counters["starts"] = static_cast<double>(starts) / static_cast<double>(calls);
 }
-BENCHMARK(BM_KdlIk)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("arm")
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_KdlIk)->Apply(ForBothArms);
 
 void BM_KdlIkUnreachable(benchmark::State& state) {
   const KdlIkSolver solver(BundledChain(0));
@@ -215,13 +204,7 @@ void BM_KdlIkUnreachable(benchmark::State& state) {
       state.range(0) == 0 ? Eigen::Vector3d(2.0, 0.0, 0.3) : Eigen::Vector3d(0.0, 0.0, 1.1);
   for (auto _ : state) benchmark::DoNotOptimize(solver.Solve(X_BT).size());
 }
-BENCHMARK(BM_KdlIkUnreachable)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("inside")
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_KdlIkUnreachable)->Arg(0)->Arg(1)->ArgName("inside")->Apply(MicrosecondsFiveTimes);
 
 void BM_KdlIkSeeded(benchmark::State& state) {
   const KdlIkSolver solver(BundledChain(0));
@@ -237,10 +220,7 @@ void BM_KdlIkSeeded(benchmark::State& state) {
     benchmark::DoNotOptimize(solver.Solve(poses[k], &seeds[k]).size());
   }
 }
-BENCHMARK(BM_KdlIkSeeded)
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_KdlIkSeeded)->Apply(MicrosecondsFiveTimes);
 
 void BM_ChainTipPose(benchmark::State& state) {
   const KinematicChain chain = BundledChain(static_cast<int>(state.range(0)));
@@ -256,13 +236,7 @@ void BM_ChainTipPose(benchmark::State& state) {
     benchmark::DoNotOptimize(X.matrix().data());
   }
 }
-BENCHMARK(BM_ChainTipPose)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("arm")
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_ChainTipPose)->Apply(ForBothArms);
 
 // The bundled robot `name`, or with kdl the UR5 with its closed form
 // replaced by the KDL fallback (same URDF, same capsules).
@@ -343,10 +317,7 @@ void BM_NearestSeed(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(map.NearestSeed(poses[i++ & 1023]));
 }
-BENCHMARK(BM_NearestSeed)
-    ->Unit(benchmark::kMicrosecond)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_NearestSeed)->Apply(MicrosecondsFiveTimes);
 
 void BM_DeserializeUr5Map(benchmark::State& state) {
   const std::string bytes = Ur5Map().Serialize();

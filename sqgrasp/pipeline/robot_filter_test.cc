@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/geometry/pose.h"
+#include "sqgrasp/testing/random_joints.h"
 
 namespace sqgrasp {
 namespace {
@@ -64,10 +65,7 @@ TEST(RobotFilter, KeepsPosesTheArmReachesAndDropsOthers) {
   std::mt19937_64 rng(5);
   int checked = 0;
   for (int attempt = 0; attempt < 200 && checked < 5; ++attempt) {
-    Eigen::VectorXd q(ur5.dof());
-    for (int j = 0; j < ur5.dof(); ++j) {
-      q[j] = std::uniform_real_distribution<double>(ur5.lower()[j], ur5.upper()[j])(rng);
-    }
+    const Eigen::VectorXd q = test::RandomInLimits(ur5.lower(), ur5.upper(), &rng);
     if (ur5.InCollision(q, {})) continue;
     const Eigen::Isometry3d X_PG = ur5.ToolPose(q) * franka.X_FG;
     EXPECT_TRUE(filter.CanExecute(X_PG, X_PG, floor_level)) << q.transpose();

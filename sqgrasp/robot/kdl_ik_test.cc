@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/testing/random_joints.h"
 
 namespace sqgrasp {
 namespace {
@@ -26,12 +27,22 @@ KinematicChain Panda() {
 }
 
 Eigen::VectorXd RandomInLimits(const KinematicChain& chain, std::mt19937_64* rng) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::VectorXd q(chain.dof());
-  for (int j = 0; j < chain.dof(); ++j) {
-    q[j] = chain.lower()[j] + (chain.upper()[j] - chain.lower()[j]) * unit(*rng);
-  }
-  return q;
+  return test::RandomInLimits(chain.lower(), chain.upper(), rng);
+}
+
+// The tip pose of a generic UR5 configuration (no joint at a singularity).
+Eigen::Isometry3d GenericPose(const KdlIkSolver& solver) {
+  Eigen::VectorXd q(6);
+  q << 0.3, -1.2, 1.4, -0.8, 1.1, 0.5;
+  return solver.chain().TipPose(q);
+}
+
+// IK for the tool at p_BT with the base's orientation.
+std::vector<Eigen::VectorXd> SolveAt(const KdlIkSolver& solver, const Eigen::Vector3d& p_BT,
+                                     KdlIkSummary* summary) {
+  Eigen::Isometry3d X_BT = Eigen::Isometry3d::Identity();
+  X_BT.translation() = p_BT;
+  return solver.Solve(X_BT, nullptr, summary);
 }
 
 void ExpectReproducesPoseInLimits(const KinematicChain& chain, const Eigen::VectorXd& q,
@@ -97,10 +108,8 @@ TEST(KdlIkSolver, SeedAtTheSolutionConvergesAtOnce) {
 
 TEST(KdlIkSolver, UnreachableTargetIsRejectedByThePrefilter) {
   const KdlIkSolver solver(Ur5());
-  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
-  far.translation() = Eigen::Vector3d(2.0, 0.0, 0.3);
   KdlIkSummary summary;
-  EXPECT_TRUE(solver.Solve(far, nullptr, &summary).empty());
+  EXPECT_TRUE(SolveAt(solver, Eigen::Vector3d(2.0, 0.0, 0.3), &summary).empty());
   EXPECT_EQ(summary.termination, KdlIkTermination::kOutsideReachSphere);
   EXPECT_EQ(summary.starts, 0);
   EXPECT_THAT(summary.Message(), HasSubstr("target outside the reach sphere: 0 solution(s)"));
@@ -111,10 +120,8 @@ TEST(KdlIkSolver, UnreachableTargetInsideTheSphereExhaustsTheStarts) {
   KdlIkOptions options;
   options.restarts = 4;
   const KdlIkSolver solver(Ur5(), options);
-  Eigen::Isometry3d high = Eigen::Isometry3d::Identity();
-  high.translation() = Eigen::Vector3d(0.0, 0.0, 1.1);
   KdlIkSummary summary;
-  EXPECT_TRUE(solver.Solve(high, nullptr, &summary).empty());
+  EXPECT_TRUE(SolveAt(solver, Eigen::Vector3d(0.0, 0.0, 1.1), &summary).empty());
   EXPECT_EQ(summary.termination, KdlIkTermination::kStartsExhausted);
   EXPECT_EQ(summary.starts, 4);
   EXPECT_EQ(summary.not_converged, 4);
@@ -125,9 +132,7 @@ TEST(KdlIkSolver, FindsSeveralDistinctSolutions) {
   options.max_solutions = 8;
   options.restarts = 200;
   const KdlIkSolver solver(Ur5(), options);
-  Eigen::VectorXd q(6);
-  q << 0.3, -1.2, 1.4, -0.8, 1.1, 0.5;
-  const Eigen::Isometry3d X_BT = solver.chain().TipPose(q);
+  const Eigen::Isometry3d X_BT = GenericPose(solver);
   KdlIkSummary summary;
   const std::vector<Eigen::VectorXd> solutions = solver.Solve(X_BT, nullptr, &summary);
   // The UR5 has 8 configurations for a generic pose (ur_kinematics.h).
@@ -149,9 +154,7 @@ TEST(KdlIkSolver, AcceptSkipsSolutionsTheCallerTurnsDown) {
   KdlIkOptions options;
   options.restarts = 200;
   const KdlIkSolver solver(Ur5(), options);
-  Eigen::VectorXd q(6);
-  q << 0.3, -1.2, 1.4, -0.8, 1.1, 0.5;
-  const Eigen::Isometry3d X_BT = solver.chain().TipPose(q);
+  const Eigen::Isometry3d X_BT = GenericPose(solver);
   // Only the elbow-down branch of the original (its q3 sign) is accepted.
   KdlIkSummary summary;
   const std::vector<Eigen::VectorXd> solutions =

@@ -10,6 +10,7 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/robot/ur_kinematics.h"
+#include "sqgrasp/testing/random_joints.h"
 
 namespace sqgrasp {
 namespace {
@@ -23,12 +24,7 @@ double PoseError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 }
 
 Eigen::VectorXd RandomInLimits(const KinematicChain& chain, std::mt19937_64* rng) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::VectorXd q(chain.dof());
-  for (int j = 0; j < chain.dof(); ++j) {
-    q[j] = chain.lower()[j] + (chain.upper()[j] - chain.lower()[j]) * unit(*rng);
-  }
-  return q;
+  return test::RandomInLimits(chain.lower(), chain.upper(), rng);
 }
 
 // The bundled UR URDFs reproduce the standard-DH forward kinematics of
