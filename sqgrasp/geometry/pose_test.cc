@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/plane.h"
 
 namespace sqgrasp {
@@ -49,7 +50,7 @@ TEST(QuaternionWxyz, IsTheRotationWithNonNegativeW) {
   }
   // A half turn about z: w = 0.
   const Eigen::Matrix3d half_turn =
-      Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_NEAR(QuaternionWxyz(half_turn)[0], 0.0, 1e-12);
 }
 

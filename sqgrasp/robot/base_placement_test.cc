@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 
+#include "sqgrasp/common/angles.h"
+
 namespace sqgrasp {
 namespace {
 
@@ -29,7 +31,7 @@ std::vector<Eigen::Isometry3d> TasksFrom(const Eigen::Isometry3d& X_WB, int coun
   while (static_cast<int>(tasks.size()) < count) {
     Eigen::VectorXd q(6);
     for (int j = 0; j < 6; ++j) {
-      q[j] = std::uniform_real_distribution<double>(-3.14159, 3.14159)(rng);
+      q[j] = std::uniform_real_distribution<double>(-kPi, kPi)(rng);
     }
     if (Ur5().InSelfCollision(q) || Ur5().InPlaneCollision(q, {})) continue;
     const Eigen::Isometry3d X_BT = Ur5().ToolPose(q);
