@@ -64,7 +64,7 @@ const char* CliName(ResidualKind kind) { return NameOf(kResidualNames, kind); }
 
 Json ToJson(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
-Json QuaternionWxyz(const Eigen::Matrix3d& R) {
+Json WxyzJson(const Eigen::Matrix3d& R) {
   const Eigen::Vector4d q = sqgrasp::QuaternionWxyz(R);
   return Json::array({q[0], q[1], q[2], q[3]});
 }

@@ -58,7 +58,7 @@ RobotModel LoadRobotArg(const std::string& name_or_path, const char* option);
 /// [x, y, z].
 Json ToJson(const Eigen::Vector3d& v);
 /// Unit quaternion [w, x, y, z] of a rotation, with w >= 0.
-Json QuaternionWxyz(const Eigen::Matrix3d& R);
+Json WxyzJson(const Eigen::Matrix3d& R);
 
 /// Checks, before any work, that `path` can be an output file: not a
 /// directory, and its directory exists.

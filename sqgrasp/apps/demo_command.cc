@@ -86,7 +86,7 @@ int RunDemo(const DemoArgs& args) {
     const Grasp& best = planned.grasps.front();
     const Eigen::Vector3d approach_W = demo.X_WC.linear() * best.approach_W();
     const double from_vertical_deg =
-        std::acos(std::clamp(-approach_W.z(), -1.0, 1.0)) * 180.0 / kPi;
+        RadiansToDegrees(std::acos(std::clamp(-approach_W.z(), -1.0, 1.0)));
     std::fprintf(stderr, "  %-3u %-18s %6.2f %22s %6d %7.3f %6.3f %7.0f°  %5.3f\n", fit.label,
                  demo.names[truth], best_iou, axes, planned.num_grasps, best.score, best.width_m,
                  from_vertical_deg, best.shift_m);

@@ -72,8 +72,8 @@ PlannerOptions BuildPlannerOptions(const PlanArgs& args) {
 // The arm of `plan --robot`: the base's pose in the world frame (the
 // camera's without --camera-pose), the gripper's TCP offset, and the map
 // of --reach, which must be for the same arm.
-RobotFilter LoadPlanRobot(const PlanArgs& args, const OutputFrame& frame,
-                          const GripperSpec& gripper) {
+RobotFilter PlanRobotFilter(const PlanArgs& args, const OutputFrame& frame,
+                            const GripperSpec& gripper) {
   if (args.robot_base.empty()) {
     throw UsageError("--robot " + args.robot +
                      " needs --robot-base X Y Z QW QX QY QZ, the base's pose in the world "
@@ -102,7 +102,7 @@ int RunPlan(const PlanArgs& args) {
     throw UsageError("--robot-base and --reach need --robot, pass e.g. --robot ur5");
   }
   if (!args.robot.empty()) {
-    robot.emplace(LoadPlanRobot(args, frame, options.gripper));
+    robot.emplace(PlanRobotFilter(args, frame, options.gripper));
     robot->ApplyTo(&options.grasp);
   }
   if (!args.output.empty()) CheckOutputPath(args.output);

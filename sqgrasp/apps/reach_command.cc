@@ -244,7 +244,7 @@ int RunReachBase(const ReachArgs& args) {
     Json item;
     item["rank"] = r + 1;
     item["position_m"] = ToJson(Eigen::Vector3d(p.X_WB.translation()));
-    item["orientation_wxyz"] = QuaternionWxyz(p.X_WB.linear());
+    item["orientation_wxyz"] = WxyzJson(p.X_WB.linear());
     item["yaw_rad"] = p.yaw_rad;
     item["ik_reachable"] = p.ik_reachable >= 0 ? Json(p.ik_reachable) : Json(nullptr);
     item["map_reachable"] = p.map_reachable;
@@ -262,7 +262,7 @@ int RunReachBase(const ReachArgs& args) {
                  "sqgrasp reach base: best base at (%.3f, %.3f, %.3f) yaw %.1f deg reaches %d of "
                  "%zu tasks (IK), mean RI %.1f; %.0f ms\n",
                  best.X_WB.translation().x(), best.X_WB.translation().y(),
-                 best.X_WB.translation().z(), best.yaw_rad * 180.0 / kPi, best.ik_reachable,
+                 best.X_WB.translation().z(), RadiansToDegrees(best.yaw_rad), best.ik_reachable,
                  X_WT.size(), best.mean_ri, elapsed_ms);
   }
   return kExitSuccess;

@@ -13,7 +13,7 @@
 
 namespace sqgrasp::cli {
 
-// Scene options shared by `segment` and `fit` without --object-only.
+// Scene options shared by `segment`, `plan` and `fit` without --object-only.
 struct SceneArgs {
   std::string intrinsics;
   std::string segmentation = "touching";
@@ -33,7 +33,7 @@ SegmentationOptions BuildSegmentationOptions(const SceneArgs& args);
 
 /// Reads a scene: a PCD/PLY file, or a depth PNG with --intrinsics.
 /// @throws UsageError when the cloud cannot describe a scene: fewer than 10
-/// finite points, or all of them on a line (README, "Exit codes"); the
+/// finite points, or all of them on a line (README, "Conventions"); the
 /// readers' std::invalid_argument for an unreadable file.
 PointCloud ReadSceneCloud(const std::string& input, const std::string& intrinsics);
 

@@ -123,6 +123,10 @@ void BM_FitSuperquadric(benchmark::State& state) {
     try {
       FitResult result = FitSuperquadric(view.points_C, options[next]);
       benchmark::DoNotOptimize(result);
+      if (result.summary.termination == FitTermination::kFailed) {
+        state.SkipWithError(result.summary.message.c_str());
+        break;
+      }
     } catch (const std::exception& e) {
       state.SkipWithError(e.what());
       break;
@@ -235,8 +239,6 @@ void RotationRowsToQuaternion(const Eigen::Quaterniond& q_unit, double q_norm, c
   J_r_q.col(3) = -c * J_r_w * v;
 }
 
-// One residual block per point, with ceres::CauchyLoss. Parameter blocks:
-// shape (a1 a2 a3 e1 e2), centre p_CO, quaternion of R_CO (x y z w).
 // The three parameter blocks of the Ceres problem: shape, position, and a
 // quaternion that Ceres may leave unnormalised (normalised here).
 struct BlockParameters {
@@ -251,6 +253,8 @@ struct BlockParameters {
   Eigen::Quaterniond q_unit;
 };
 
+// One residual block per point, with ceres::CauchyLoss. Parameter blocks:
+// shape (a1 a2 a3 e1 e2), centre p_CO, quaternion of R_CO (x y z w).
 class PointCost final : public ceres::SizedCostFunction<1, 5, 3, 4> {
  public:
   explicit PointCost(const Eigen::Vector3d& p_C) : p_C_(p_C) {}

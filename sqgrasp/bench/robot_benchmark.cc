@@ -71,7 +71,7 @@ std::vector<JointVector6> RandomConfigurations(int count, unsigned seed) {
 void MicrosecondsFiveTimes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 }
-// ... run for the UR5 (arm 0) and the Panda (arm 1).
+// ... run for arm 0 and arm 1 (each benchmark says which arms those are).
 void ForBothArms(benchmark::internal::Benchmark* b) {
   MicrosecondsFiveTimes(b->Arg(0)->Arg(1)->ArgName("arm"));
 }

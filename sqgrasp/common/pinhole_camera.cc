@@ -1,5 +1,6 @@
 #include "sqgrasp/common/pinhole_camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -7,11 +8,11 @@
 
 namespace sqgrasp {
 
-void PinholeCamera::Validate(std::string_view owner) const {
-  CheckOption(width >= 1 && width <= kMaxSide, owner, "width", width,
-              "it must be 1 to 65536 pixels");
-  CheckOption(height >= 1 && height <= kMaxSide, owner, "height", height,
-              "it must be 1 to 65536 pixels");
+void PinholeCamera::Validate(std::string_view owner, int max_side) const {
+  max_side = std::min(max_side, kMaxSide);
+  const std::string sides = "it must be 1 to " + std::to_string(max_side) + " pixels";
+  CheckOption(width >= 1 && width <= max_side, owner, "width", width, sides);
+  CheckOption(height >= 1 && height <= max_side, owner, "height", height, sides);
   CheckOption(num_pixels() <= kMaxPixels, owner, "width x height",
               static_cast<double>(num_pixels()), "it must be at most 2^26 pixels");
   CheckOption(fx > 0.0 && std::isfinite(fx), owner, "fx", fx,

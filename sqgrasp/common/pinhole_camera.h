@@ -24,6 +24,8 @@ struct PinholeCamera {
   /// Largest side, and largest pixel count, that a camera may have.
   static constexpr int kMaxSide = 1 << 16;
   static constexpr long long kMaxPixels = 1LL << 26;
+  /// The renderers' limit of a side (sim/, synthetic/).
+  static constexpr int kMaxRenderedSide = 8192;
 
   /// Pixels in the image.
   long long num_pixels() const { return static_cast<long long>(width) * height; }
@@ -33,9 +35,10 @@ struct PinholeCamera {
   }
 
   /// @throws std::invalid_argument naming `owner` and the first bad field: a
-  /// side outside [1, kMaxSide], more than kMaxPixels pixels, a focal length
-  /// that is not finite and positive, or a principal point that is not finite.
-  void Validate(std::string_view owner = "PinholeCamera") const;
+  /// side outside [1, max_side] (max_side at most kMaxSide), more than
+  /// kMaxPixels pixels, a focal length that is not finite and positive, or a
+  /// principal point that is not finite.
+  void Validate(std::string_view owner = "PinholeCamera", int max_side = kMaxSide) const;
 };
 
 }  // namespace sqgrasp

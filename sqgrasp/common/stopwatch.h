@@ -4,7 +4,7 @@
 
 namespace sqgrasp {
 
-/// Wall time since construction (or the last Restart()), on the monotonic
+/// Wall time since construction, on the monotonic
 /// clock: what every timing_ms and time_ms field reports.
 class Stopwatch {
  public:
@@ -12,7 +12,6 @@ class Stopwatch {
 
   Stopwatch() : start_(Clock::now()) {}
 
-  void Restart() { start_ = Clock::now(); }
   Clock::time_point start() const { return start_; }
   /// Milliseconds since the start.
   double ElapsedMs() const { return MillisecondsBetween(start_, Clock::now()); }

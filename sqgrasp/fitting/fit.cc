@@ -490,9 +490,8 @@ FitResult FitSuperquadric(const std::vector<Eigen::Vector3d>& input, const FitOp
     FitSummary& s = result.summary;
     s.termination = FitTermination::kFailed;
     s.message =
-        "the solver found no valid start for this cloud (every start left fewer than 10 valid "
-        "residuals or a non-finite score); the superquadric is only the initial box guess: check "
-        "that the points are one object in metres";
+        "FitSuperquadric(): the solver found no valid start for this cloud; check that the "
+        "points are one object in metres.";
     s.iterations = run.total_iterations();
     s.num_points = static_cast<int>(points.size());
     s.num_outliers_removed = num_finite - static_cast<int>(points.size());

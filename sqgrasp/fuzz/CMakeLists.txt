@@ -1,12 +1,12 @@
 # libFuzzer targets (SQGRASP_BUILD_FUZZERS=ON, clang only; run them with
 # scripts/fuzz.sh): cloud_reader_fuzzer (PCD/PLY readers), reach_map_fuzzer
 # (the reachability map file) and robot_yaml_fuzzer (robot YAML and URDF).
-# The geometry, perception and robot libraries are instrumented for coverage
+# The common, geometry, perception and robot libraries are instrumented for coverage
 # and built with ASan and UBSan; PCL, libpng, yaml-cpp, urdfdom, TinyXML, KDL,
 # TBB and HDF5 are not instrumented, so only their crashes, leaks,
 # allocations and intercepted calls are seen.
 set(SQGRASP_FUZZ_SANITIZERS address,undefined)
-foreach(library sqgrasp_geometry sqgrasp_perception sqgrasp_robot)
+foreach(library sqgrasp_common sqgrasp_geometry sqgrasp_perception sqgrasp_robot)
   target_compile_options(${library} PRIVATE
       -fsanitize=fuzzer-no-link,${SQGRASP_FUZZ_SANITIZERS} -fno-sanitize-recover=all
       -fno-omit-frame-pointer)

@@ -5,7 +5,7 @@ namespace sqgrasp {
 bool IsRigidTransform(const Eigen::Isometry3d& X, double tolerance) {
   const Eigen::Matrix3d R = X.linear();
   return X.matrix().allFinite() &&
-         (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= tolerance &&
+         (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= tolerance &&
          R.determinant() > 0.0 &&
          (X.matrix().row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() == 0.0;
 }

@@ -5,7 +5,7 @@
 namespace sqgrasp {
 
 /// Whether X is a finite rigid transform: a rotation whose columns are
-/// orthonormal to within `tolerance` (Frobenius norm of RᵀR − I) with
+/// orthonormal to within `tolerance` (every entry of RᵀR − I) with
 /// determinant +1, and the bottom row (0, 0, 0, 1).
 bool IsRigidTransform(const Eigen::Isometry3d& X, double tolerance = 1e-6);
 

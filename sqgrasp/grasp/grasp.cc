@@ -72,10 +72,10 @@ void TryHypothesis(const SynthesisContext& context, const ClosingLine& line, con
     ++rejected.points;
     return;
   }
-  const Eigen::Vector3d p_W_pregrasp = p_WG - options.pregrasp_distance_m * approach->a_W;
+  const Eigen::Vector3d pregrasp_W = p_WG - options.pregrasp_distance_m * approach->a_W;
   if (options.kinematic_filter) {
     Eigen::Isometry3d X_WP = X_WG;  // the pre-grasp pose
-    X_WP.translation() = p_W_pregrasp;
+    X_WP.translation() = pregrasp_W;
     if (!options.kinematic_filter(X_WG, X_WP, context.world.table())) {
       ++rejected.unreachable;
       return;
@@ -85,14 +85,14 @@ void TryHypothesis(const SynthesisContext& context, const ClosingLine& line, con
   grasp.object_index = context.object_index;
   grasp.X_WG = X_WG;
   grasp.width_m = frame.width_m;
-  grasp.pregrasp_W = p_W_pregrasp;
-  grasp.contact_W[0] = contacts.p_WC1;
-  grasp.contact_W[1] = contacts.p_WC2;
+  grasp.pregrasp_W = pregrasp_W;
+  grasp.contact_W[0] = contacts.contact1_W;
+  grasp.contact_W[1] = contacts.contact2_W;
   grasp.kind = line.kind;
   grasp.tilt_rad = tilt_rad;
   grasp.shift_m = placement.shift_m;
   grasp.closing_offset_m = placement.shift_m - contacts.line_depth_m;
-  grasp.quality = GraspQualityOf(context, frame, *approach, X_WG, contacts, p_W_pregrasp);
+  grasp.quality = GraspQualityOf(context, frame, *approach, X_WG, contacts, pregrasp_W);
   grasp.score = GraspScore(grasp.quality, options.formula, options.weights, options.thesis_c);
   result->grasps.push_back(grasp);
 }

@@ -35,9 +35,7 @@ void CheckGripperReach(const GripperSpec& gripper, const GraspOptions& options) 
 
 void GraspOptions::Validate() const {
   contacts.Validate();
-  auto finite_in = [](double x, double lo, double hi) {
-    return std::isfinite(x) && x >= lo && x <= hi;
-  };
+  const auto finite_in = IsFiniteIn;
   Require(finite_in(friction_coefficient, 1e-3, 10.0), "friction_coefficient", friction_coefficient,
           "it must be in [0.001, 10]");
   Require(finite_in(tilt_range_rad, 0.0, kPi), "tilt_range_rad", tilt_range_rad,

@@ -16,7 +16,7 @@ namespace sqgrasp {
 /// std::nullopt when the pose lies outside the map (scored as 0). X_WG is in
 /// the planner's frame, the input cloud's (compose with X_WC for a world
 /// map). Called concurrently from several threads: it must be thread-safe.
-/// Supplied by the robot module (issue 5); without it the term is left out
+/// Supplied by pipeline/robot_filter.h (RobotFilter); without it the term is left out
 /// and reported as null.
 using ReachabilityFunction = std::function<std::optional<double>(const Eigen::Isometry3d& X_WG)>;
 

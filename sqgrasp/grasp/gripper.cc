@@ -10,6 +10,7 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/geometry/pose.h"
 
 namespace sqgrasp {
@@ -17,11 +18,9 @@ namespace {
 
 void CheckLength(const std::string& gripper, const char* field, double value, bool allow_zero) {
   const bool ok = std::isfinite(value) && (allow_zero ? value >= 0.0 : value > 0.0) && value < 2.0;
-  if (!ok) {
-    throw std::invalid_argument("GripperSpec '" + gripper + "': " + field + " is " +
-                                FormatNumber(value) + "; it must be a finite length in metres, " +
-                                (allow_zero ? "at least 0" : "greater than 0") + " and below 2 m.");
-  }
+  CheckOption(ok, "GripperSpec '" + gripper + "'", field, value,
+              std::string("it must be a finite length in metres, ") +
+                  (allow_zero ? "at least 0" : "greater than 0") + " and below 2 m");
 }
 
 Eigen::Isometry3d TcpOffset(double x, double y, double z, double roll, double pitch, double yaw) {

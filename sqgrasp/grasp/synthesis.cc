@@ -19,9 +19,9 @@ SynthesisContext MakeSynthesisContext(const CollisionWorld& world, int object_in
   const Eigen::Vector3d preferred_W = options.preferred_approach_W
                                           ? options.preferred_approach_W->normalized()
                                           : Eigen::Vector3d(-n_W);
-  const Eigen::Vector3d p_W_home = options.home_W.value_or(world.sensor_origin_W());
+  const Eigen::Vector3d home_W = options.home_W.value_or(world.sensor_origin_W());
   const Eigen::Vector3d p_WO = sq.center_W();
-  Eigen::Vector3d toward_object_W = p_WO - p_W_home;
+  Eigen::Vector3d toward_object_W = p_WO - home_W;
   toward_object_W =
       toward_object_W.norm() > 1e-9 ? Eigen::Vector3d(toward_object_W.normalized()) : preferred_W;
   return SynthesisContext{world,
@@ -31,7 +31,7 @@ SynthesisContext MakeSynthesisContext(const CollisionWorld& world, int object_in
                           options,
                           n_W,
                           preferred_W,
-                          p_W_home,
+                          home_W,
                           toward_object_W,
                           p_WO,
                           sq.X_WO().linear(),
@@ -83,8 +83,8 @@ LineFrame MakeLineFrame(const SynthesisContext& context, const ClosingLine& line
       Eigen::Vector3d(0.0, 0.0, gripper.tcp_from_fingertip_m - 0.5 * gripper.finger_depth_m);
   frame.closing_region.half_extents_m =
       Eigen::Vector3d(0.5 * gripper.finger_width_m, 0.5 * width_m, 0.5 * gripper.finger_depth_m);
-  frame.p_WC_plus = context.p_WO + context.R_WO * line.contact_O;
-  frame.p_WC_minus = context.p_WO - context.R_WO * line.contact_O;
+  frame.contact_plus_W = context.p_WO + context.R_WO * line.contact_O;
+  frame.contact_minus_W = context.p_WO - context.R_WO * line.contact_O;
   return frame;
 }
 
@@ -166,8 +166,8 @@ ContactPair ContactsOnClosingLine(const SynthesisContext& context, const LineFra
     if (k == 1 && line_ahead >= s - 1e-12) break;
     pair.line_depth_m = line_candidates[k];
     if (pair.line_depth_m > line_max + 1e-12) continue;
-    pair.p_WC1 = frame.p_WC_minus;
-    pair.p_WC2 = frame.p_WC_plus;
+    pair.contact1_W = frame.contact_minus_W;
+    pair.contact2_W = frame.contact_plus_W;
     const Eigen::Vector3d p_WL = context.p_WO - pair.line_depth_m * a_W;  // the line's point
     if (pair.line_depth_m > 1e-9) {
       // Where the closing line meets the model.
@@ -181,15 +181,17 @@ ContactPair ContactsOnClosingLine(const SynthesisContext& context, const LineFra
         pair.failure = Failure::kContacts;
         continue;
       }
-      pair.p_WC1 = p_WL - far * u_W + *t1 * u_W;
-      pair.p_WC2 = p_WL + far * u_W - *t2 * u_W;
-      if (!((pair.p_WC1 - p_WL).dot(u_W) < 0.0 && (pair.p_WC2 - p_WL).dot(u_W) > 0.0)) {
+      pair.contact1_W = p_WL - far * u_W + *t1 * u_W;
+      pair.contact2_W = p_WL + far * u_W - *t2 * u_W;
+      if (!((pair.contact1_W - p_WL).dot(u_W) < 0.0 && (pair.contact2_W - p_WL).dot(u_W) > 0.0)) {
         pair.failure = Failure::kContacts;
         continue;
       }
     }
-    const double angle1 = std::acos(std::min(1.0, std::max(-1.0, -sq.Normal(pair.p_WC1).dot(u_W))));
-    const double angle2 = std::acos(std::min(1.0, std::max(-1.0, sq.Normal(pair.p_WC2).dot(u_W))));
+    const double angle1 =
+        std::acos(std::min(1.0, std::max(-1.0, -sq.Normal(pair.contact1_W).dot(u_W))));
+    const double angle2 =
+        std::acos(std::min(1.0, std::max(-1.0, sq.Normal(pair.contact2_W).dot(u_W))));
     pair.worst_angle_rad = std::max(angle1, angle2);
     pair.failure = pair.worst_angle_rad > context.cone_rad ? Failure::kFriction : Failure::kNone;
   }
@@ -222,7 +224,7 @@ Collision GripperCollision(const SynthesisContext& context, const LineFrame& fra
 
 GraspQuality GraspQualityOf(const SynthesisContext& context, const LineFrame& frame,
                             const Approach& approach, const Eigen::Isometry3d& X_WG,
-                            const ContactPair& contacts, const Eigen::Vector3d& p_W_pregrasp) {
+                            const ContactPair& contacts, const Eigen::Vector3d& pregrasp_W) {
   const GraspOptions& options = context.options;
   const Eigen::Vector3d p_WG = X_WG.translation();
   const Eigen::Vector3d p_WL = context.p_WO - contacts.line_depth_m * approach.a_W;
@@ -237,7 +239,7 @@ GraspQuality GraspQualityOf(const SynthesisContext& context, const LineFrame& fr
   q.height_above_table_m = context.world.table().SignedDistance(p_WG);
   q.clearance = Clamp01(q.height_above_table_m / options.clearance_cap_m);
   q.width = Clamp01(1.0 - frame.width_m / context.gripper.max_opening_m);
-  q.travel_m = (p_W_pregrasp - context.p_W_home).norm();
+  q.travel_m = (pregrasp_W - context.home_W).norm();
   if (options.reachability) q.reachability = options.reachability(X_WG).value_or(0.0);
   return q;
 }

@@ -10,8 +10,8 @@ namespace sqgrasp {
 /// Pinhole intrinsics of a depth image, read from a flat YAML map with the
 /// keys width, height, fx, fy, cx, cy, depth_scale.
 struct DepthIntrinsics {
-  /// Image size, focal lengths and principal point, pixels.
-  PinholeCamera camera;
+  /// Image size, focal lengths and principal point, pixels (zero until read).
+  PinholeCamera camera{0, 0, 0.0, 0.0, 0.0, 0.0};
   /// Metres per depth unit (0.001 for millimetre PNGs, DESIGN.md §2).
   double depth_scale = 0.0;
 };

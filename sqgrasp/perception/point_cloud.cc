@@ -27,10 +27,6 @@ void CloudView::Validate(const char* caller) const {
     }
     return;
   }
-  if (pixels > (1LL << 26)) {
-    fail("grid " + std::to_string(width) + " x " + std::to_string(height) +
-         " has more than 2^26 pixels.");
-  }
   if (source_indices.size() != points.size()) {
     fail("is organised (" + std::to_string(width) + " x " + std::to_string(height) + ") but has " +
          std::to_string(source_indices.size()) + " pixel indices for " + n +

@@ -75,8 +75,8 @@ struct CloudView {
 
   /// @throws std::invalid_argument naming `caller` and the first problem:
   /// rgb or source_indices neither empty nor one per point, a grid without
-  /// indices (or indices without a grid), a grid over 2^26 pixels, a pixel
-  /// index outside the grid, or a non-finite sensor origin.
+  /// indices (or indices without a grid), a pixel index outside the grid, or
+  /// a non-finite sensor origin.
   void Validate(const char* caller) const;
 };
 

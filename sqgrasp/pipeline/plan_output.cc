@@ -28,14 +28,17 @@ Json SuperquadricJson(const Superquadric& superquadric) {
   return json;
 }
 
+// A failed fit has no residual or cost to report: they are null, not 0 (which
+// would read as a perfect fit).
 Json FitSummaryJson(const FitSummary& summary) {
+  const bool failed = summary.termination == FitTermination::kFailed;
   Json json;
-  json["rms_radial_m"] = summary.rms_radial_m;
+  json["rms_radial_m"] = failed ? Json(nullptr) : Json(summary.rms_radial_m);
   json["iterations"] = summary.iterations;
   json["time_ms"] = summary.time_ms;
   json["termination"] = ToString(summary.termination);
   json["message"] = summary.message;
-  json["final_cost"] = summary.final_cost;
+  json["final_cost"] = failed ? Json(nullptr) : Json(summary.final_cost);
   return json;
 }
 

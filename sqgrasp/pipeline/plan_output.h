@@ -1,8 +1,9 @@
 #pragma once
 
 // The sqgrasp/1 documents (DESIGN.md §2) and the viewer scene of a plan:
-// one writer for every front end (the CLI, the simulator's in-process
-// planner, Python), so that they all write the same bytes.
+// the one writer for every front end (the CLI today; the Python module and
+// any other front end are to call it too), so that they all write the same
+// bytes for the same plan.
 
 #include <Eigen/Geometry>
 #include <optional>
@@ -53,7 +54,7 @@ std::string SceneFitJson(const SceneResult& scene);
 /// The sqgrasp/1 document of one object's fit (`sqgrasp fit --object-only`):
 /// object id 1 with `num_points`, the support plane when one was given
 /// (without a hull), no grasps. A failed fit (FitTermination::kFailed) has a
-/// null superquadric and its summary says why.
+/// null superquadric, a null RMS and cost, and its summary's message says why.
 std::string ObjectFitJson(const FitResult& fit, int num_points, const std::optional<Plane>& table,
                           const TimingMs& timing);
 

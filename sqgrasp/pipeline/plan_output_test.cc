@@ -88,6 +88,8 @@ TEST(ObjectFitJson, AFailedFitHasNoModel) {
   ASSERT_EQ(failed["objects"].size(), 1u);
   EXPECT_TRUE(failed["objects"][0]["superquadric"].is_null());
   EXPECT_EQ(failed["objects"][0]["fit"]["termination"], "failed");
+  EXPECT_TRUE(failed["objects"][0]["fit"]["rms_radial_m"].is_null());
+  EXPECT_TRUE(failed["objects"][0]["fit"]["final_cost"].is_null());
   EXPECT_THAT(failed["objects"][0]["fit"]["message"].get<std::string>(),
               HasSubstr("no valid start"));
   EXPECT_FALSE(failed.contains("table"));

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -17,8 +18,9 @@ namespace sqgrasp {
 /// keeps only grasps whose grasp and pre-grasp tool poses have an IK
 /// solution within the joint limits, free of self-collision, of the floor
 /// and — when the base is not below it — of the scene's table, and scores
-/// them by the map's RI. Immutable; its queries are thread-safe, as the
-/// planner's hooks must be (GraspOptions::kinematic_filter, reachability).
+/// them by the map's RI. Immutable and cheap to copy (copies share the arm);
+/// its queries are thread-safe, as the planner's hooks must be
+/// (GraspOptions::kinematic_filter, reachability).
 ///
 /// Frames: P is the planner's frame (the input cloud's, camera C), B the
 /// arm's base, G the gripper's TCP, T the arm's tool frame (its flange, with
@@ -41,9 +43,9 @@ class RobotFilter {
   RobotFilter(RobotModel robot, const Eigen::Isometry3d& X_BP, const GripperSpec& gripper,
               std::optional<ReachabilityMap> map = std::nullopt);
 
-  const RobotModel& robot() const { return robot_; }
-  const std::optional<ReachabilityMap>& map() const { return map_; }
-  const Eigen::Isometry3d& X_BP() const { return X_BP_; }
+  const RobotModel& robot() const;
+  const std::optional<ReachabilityMap>& map() const;
+  const Eigen::Isometry3d& X_BP() const;
 
   /// The tool pose X_BT, in the base frame, of the gripper pose X_PG.
   Eigen::Isometry3d ToolPose(const Eigen::Isometry3d& X_PG) const;
@@ -62,17 +64,15 @@ class RobotFilter {
   std::optional<double> Reachability(const Eigen::Isometry3d& X_PG) const;
 
   /// Installs CanExecute as options->kinematic_filter and, with a map,
-  /// Reachability as options->reachability. The hooks refer to this filter,
-  /// which must outlive every use of the options.
+  /// Reachability as options->reachability (without one, it clears that
+  /// hook). The hooks share this filter's arm: the filter itself may go out
+  /// of scope. Call it before a Planner is made from the options (the
+  /// Planner copies them).
   void ApplyTo(GraspOptions* options) const;
 
  private:
-  bool HasFreeIk(const Eigen::Isometry3d& X_PG, const std::vector<Plane>& obstacles_B) const;
-
-  RobotModel robot_;
-  Eigen::Isometry3d X_BP_;
-  Eigen::Isometry3d X_GT_;
-  std::optional<ReachabilityMap> map_;
+  struct Arm;  // the immutable state, shared by copies and by the hooks
+  std::shared_ptr<const Arm> arm_;
 };
 
 }  // namespace sqgrasp

@@ -96,6 +96,18 @@ TEST(RobotFilter, ApplyToInstallsTheHooksAndTheMapsRi) {
   EXPECT_EQ(*ri, map.Reachability(with_map.ToolPose(X_PG).translation()));
 }
 
+TEST(RobotFilter, TheHooksOutliveTheFilter) {
+  GraspOptions options;
+  {
+    const RobotFilter filter(RobotModel::Load("ur5"), Eigen::Isometry3d::Identity(),
+                             GripperPreset("franka"), CoarseMap(RobotModel::Load("ur5")));
+    filter.ApplyTo(&options);
+  }
+  const Eigen::Isometry3d far = Translation(3.0, 0.0, 0.5);
+  EXPECT_FALSE(options.kinematic_filter(far, far, Plane(Eigen::Vector3d::UnitZ(), 1.0)));
+  EXPECT_EQ(options.reachability(far), std::optional<double>(0.0));  // outside the map
+}
+
 TEST(RobotFilter, RefusesAMapOfAnotherArmAndABadPose) {
   const GripperSpec franka = GripperPreset("franka");
   const ReachabilityMap ur5_map = CoarseMap(RobotModel::Load("ur5"));

@@ -2,12 +2,11 @@
 
 #include <stdexcept>
 
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/parallel.h"
 #include "sqgrasp/common/stopwatch.h"
 
 namespace sqgrasp {
-namespace {}  // namespace
-
 void SceneOptions::Validate() const {
   segmentation.Validate();
   try {
@@ -15,18 +14,12 @@ void SceneOptions::Validate() const {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("SceneOptions: fit: ") + e.what());
   }
-  if (num_threads < 0) {
-    throw std::invalid_argument("SceneOptions: num_threads = " + std::to_string(num_threads) +
-                                "; it must be >= 0 (0: all cores).");
-  }
-  if (max_fit_points < 10) {
-    throw std::invalid_argument("SceneOptions: max_fit_points = " + std::to_string(max_fit_points) +
-                                "; it must be >= 10.");
-  }
-  if (min_cells_for_fit < 0) {
-    throw std::invalid_argument("SceneOptions: min_cells_for_fit = " +
-                                std::to_string(min_cells_for_fit) + "; it must be >= 0.");
-  }
+  CheckOption(num_threads >= 0, "SceneOptions", "num_threads", num_threads,
+              "it must be >= 0 (0: all cores)");
+  CheckOption(max_fit_points >= 10, "SceneOptions", "max_fit_points", max_fit_points,
+              "it must be >= 10");
+  CheckOption(min_cells_for_fit >= 0, "SceneOptions", "min_cells_for_fit", min_cells_for_fit,
+              "it must be >= 0");
 }
 
 SceneResult FitScene(const std::vector<Eigen::Vector3d>& points,

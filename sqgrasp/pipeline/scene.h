@@ -35,8 +35,9 @@ struct SceneObjectFit {
   std::uint32_t label = 0;
   /// Input points of the object (full resolution).
   int num_points = 0;
-  /// Whether `fit` holds a result; when false `error` says why (e.g. a
-  /// degenerate, collinear object) and the object has no model.
+  /// Whether `fit` holds a model; when false `error` says why (a degenerate,
+  /// collinear object, or a fit that ended in FitTermination::kFailed, whose
+  /// summary is then in `fit`) and the object has no model.
   bool fitted = false;
   FitResult fit{Superquadric(Eigen::Vector3d::Constant(0.01), 1.0, 1.0), {}};
   std::string error;

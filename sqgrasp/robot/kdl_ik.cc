@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/hash.h"
 #include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/robot/internal/joint_axis_frame.h"
 
@@ -43,16 +44,15 @@ Eigen::Isometry3d Reorient(const Eigen::Matrix3d& Q_a, const Eigen::Isometry3d& 
   return Y;
 }
 
-// SplitMix64 (Steele, Lea & Flood 2014): a tiny generator whose stream is the
-// same on every platform, unlike std::uniform_real_distribution's.
+// SplitMix64 (Steele, Lea & Flood 2014; MixSeed is its output function): a
+// tiny generator whose stream is the same on every platform, unlike
+// std::uniform_real_distribution's.
 class Random {
  public:
   explicit Random(std::uint64_t seed) : state_(seed) {}
   double Uniform() {  // [0, 1)
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
+    const std::uint64_t z = MixSeed(state_);
+    state_ += 0x9e3779b97f4a7c15ULL;
     return static_cast<double>(z >> 11) * 0x1.0p-53;
   }
 

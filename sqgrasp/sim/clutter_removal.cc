@@ -15,7 +15,6 @@
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
 #include "sqgrasp/common/hash.h"
-#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
@@ -139,8 +138,11 @@ SimPlanner ExternalPlanner(const std::string& command, const std::string& work_d
 }
 
 void ClutterOptions::Validate() const {
+  // The convention of CheckOption, with every digit of the value (its
+  // messages have always shown them).
   auto fail = [](const std::string& field, double value, const std::string& rule) {
-    CheckOption(false, "ClutterOptions", field, value, rule);
+    throw std::invalid_argument("ClutterOptions: " + field + " is " + FormatNumber(value, 17) +
+                                "; " + rule + ".");
   };
   if (rounds < 1 || rounds > 100000) fail("rounds", rounds, "use 1-100000");
   if (objects_per_round < 1 || objects_per_round > 20) {

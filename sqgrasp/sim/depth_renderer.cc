@@ -24,7 +24,6 @@
 namespace sqgrasp::sim {
 namespace {
 
-constexpr int kMaxImageSide = 8192;
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
 [[noreturn]] void Fail(const std::string& message) { throw std::invalid_argument(message); }
@@ -170,38 +169,24 @@ struct Hit {
 }  // namespace
 
 void CameraModel::Validate() const {
-  const std::string what = "CameraModel::Validate(): ";
-  intrinsics.Validate("CameraModel::Validate(): intrinsics");
-  CheckOption(intrinsics.width <= kMaxImageSide, "CameraModel::Validate()", "intrinsics.width",
-              intrinsics.width, "it must be at most 8192 pixels");
-  CheckOption(intrinsics.height <= kMaxImageSide, "CameraModel::Validate()", "intrinsics.height",
-              intrinsics.height, "it must be at most 8192 pixels");
-  if (!(min_depth_m >= 0.0) || !std::isfinite(min_depth_m)) {
-    Fail(what + "min_depth_m " + FormatNumber(min_depth_m) + " must be finite and >= 0.");
-  }
-  if (!(max_depth_m > min_depth_m) || !std::isfinite(max_depth_m)) {
-    Fail(what + "max_depth_m " + FormatNumber(max_depth_m) +
-         " must be finite and above min_depth_m " + FormatNumber(min_depth_m) + ".");
-  }
+  constexpr char kOwner[] = "CameraModel::Validate()";
+  intrinsics.Validate("CameraModel::Validate(): intrinsics", PinholeCamera::kMaxRenderedSide);
+  CheckOption(min_depth_m >= 0.0 && std::isfinite(min_depth_m), kOwner, "min_depth_m", min_depth_m,
+              "it must be finite and >= 0");
+  CheckOption(max_depth_m > min_depth_m && std::isfinite(max_depth_m), kOwner, "max_depth_m",
+              max_depth_m, "it must be finite and above min_depth_m");
 }
 
 void DepthNoise::Validate() const {
-  const std::string what = "DepthNoise::Validate(): ";
-  if (!(sigma_at_1m_m >= 0.0) || !std::isfinite(sigma_at_1m_m)) {
-    Fail(what + "sigma_at_1m_m " + FormatNumber(sigma_at_1m_m) +
-         " must be finite and >= 0 (0: no noise).");
-  }
-  if (!(edge_jump_m >= 0.0) || !std::isfinite(edge_jump_m)) {
-    Fail(what + "edge_jump_m " + FormatNumber(edge_jump_m) +
-         " must be finite and >= 0 (0: no edges).");
-  }
-  if (!(edge_dropout >= 0.0 && edge_dropout <= 1.0)) {
-    Fail(what + "edge_dropout " + FormatNumber(edge_dropout) + " must be a probability in [0, 1].");
-  }
-  if (!(grazing_angle_rad >= 0.0 && grazing_angle_rad <= kHalfPi)) {
-    Fail(what + "grazing_angle_rad " + FormatNumber(grazing_angle_rad) +
-         " must be in [0, pi/2] (0: no grazing dropout).");
-  }
+  constexpr char kOwner[] = "DepthNoise::Validate()";
+  CheckOption(sigma_at_1m_m >= 0.0 && std::isfinite(sigma_at_1m_m), kOwner, "sigma_at_1m_m",
+              sigma_at_1m_m, "it must be finite and >= 0 (0: no noise)");
+  CheckOption(edge_jump_m >= 0.0 && std::isfinite(edge_jump_m), kOwner, "edge_jump_m", edge_jump_m,
+              "it must be finite and >= 0 (0: no edges)");
+  CheckOption(edge_dropout >= 0.0 && edge_dropout <= 1.0, kOwner, "edge_dropout", edge_dropout,
+              "it must be a probability in [0, 1]");
+  CheckOption(grazing_angle_rad >= 0.0 && grazing_angle_rad <= kHalfPi, kOwner, "grazing_angle_rad",
+              grazing_angle_rad, "it must be in [0, pi/2] (0: no grazing dropout)");
 }
 
 Eigen::Vector3f DepthView::PointAt(int u, int v) const {

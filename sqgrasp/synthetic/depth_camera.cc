@@ -15,7 +15,7 @@ namespace {
 void CheckOptions(const DepthImageOptions& o, const Eigen::Isometry3d& X_WC) {
   std::ostringstream msg;
   msg << "RenderDepthImage(): ";
-  o.camera.Validate("RenderDepthImage(): camera");
+  o.camera.Validate("RenderDepthImage(): camera", PinholeCamera::kMaxRenderedSide);
   if (!(o.max_range_m > 0.0) || !std::isfinite(o.max_range_m)) {
     msg << "max_range_m " << o.max_range_m << " must be finite and positive.";
   } else if (!(o.table_half_size_m.minCoeff() > 0.0) || !o.table_half_size_m.allFinite()) {

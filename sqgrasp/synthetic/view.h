@@ -44,8 +44,8 @@ Eigen::Isometry3d LookAtCamera(const Eigen::Vector3d& eye_W, const Eigen::Vector
 struct CameraPlacementOptions {
   double min_distance_m = 0.6;
   double max_distance_m = 0.9;
-  double min_elevation_rad = 30.0 * kPi / 180.0;
-  double max_elevation_rad = 60.0 * kPi / 180.0;
+  double min_elevation_rad = DegreesToRadians(30.0);
+  double max_elevation_rad = DegreesToRadians(60.0);
 };
 
 /// Pose X_WC of a camera (C: +z optical axis, +x right, +y down) at a random

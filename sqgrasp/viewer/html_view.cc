@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/geometry/mesh.h"
 #include "sqgrasp/geometry/pose.h"
 #include "sqgrasp/viewer/internal/page_assets.h"
@@ -454,8 +455,7 @@ std::string LegendHtml(const ViewerScene& scene, const ViewerOptions& options,
 
 void ViewerOptions::Validate() const {
   auto fail = [](const std::string& field, int value, const std::string& rule) {
-    throw std::invalid_argument("ViewerOptions: " + field + " = " + std::to_string(value) +
-                                "; it must be " + rule + ".");
+    CheckOption(false, "ViewerOptions", field, value, "it must be " + rule);
   };
   if (max_points < 0) fail("max_points", max_points, ">= 0 (0 draws no cloud)");
   if (max_grasps < 0) fail("max_grasps", max_grasps, ">= 0");

@@ -34,7 +34,7 @@ struct SynthesisContext {
   const GraspOptions& options;
   Eigen::Vector3d n_W;              ///< the table's up normal
   Eigen::Vector3d preferred_W;      ///< the preferred approach, unit
-  Eigen::Vector3d p_W_home;         ///< where the arm comes from (the travel term)
+  Eigen::Vector3d home_W;           ///< where the arm comes from (the travel term)
   Eigen::Vector3d toward_object_W;  ///< unit, from home to the object's centre
   Eigen::Vector3d p_WO;             ///< the object's centre
   Eigen::Matrix3d R_WO;             ///< the object's orientation
@@ -67,7 +67,7 @@ struct LineFrame {
   /// The region between the pads, fingertips to palm.
   GripperBox closing_region;
   /// The contacts of the line through the centre: c ± R_WO · contact_O.
-  Eigen::Vector3d p_WC_plus, p_WC_minus;
+  Eigen::Vector3d contact_plus_W, contact_minus_W;
 };
 LineFrame MakeLineFrame(const SynthesisContext& context, const ClosingLine& line,
                         const Eigen::Vector3d& u_W, double extent_m, double width_m);
@@ -108,7 +108,7 @@ Placement PlaceAlongApproach(const SynthesisContext& context, const LineFrame& f
 struct ContactPair {
   enum class Failure { kShallow, kContacts, kFriction, kNone };
   Failure failure = Failure::kShallow;
-  Eigen::Vector3d p_WC1, p_WC2;  ///< on the −y and +y fingers' sides
+  Eigen::Vector3d contact1_W, contact2_W;  ///< on the −y and +y fingers' sides
   double worst_angle_rad = 0.0;
   double line_depth_m = 0.0;  ///< the line's shift back from the centre
 };
@@ -126,6 +126,6 @@ Collision GripperCollision(const SynthesisContext& context, const LineFrame& fra
 /// reachability from options.reachability when set).
 GraspQuality GraspQualityOf(const SynthesisContext& context, const LineFrame& frame,
                             const Approach& approach, const Eigen::Isometry3d& X_WG,
-                            const ContactPair& contacts, const Eigen::Vector3d& p_W_pregrasp);
+                            const ContactPair& contacts, const Eigen::Vector3d& pregrasp_W);
 
 }  // namespace sqgrasp::internal
