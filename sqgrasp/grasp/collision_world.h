@@ -19,7 +19,7 @@ class CollisionWorld {
   /// table; not the table itself), `sensor_origin_W` the camera centre. The
   /// models are sampled in parallel on `num_threads` threads (0: all cores).
   /// @throws std::invalid_argument for non-finite points or points more than
-  /// 10 km from the origin, or a bad spacing.
+  /// 10 km from the origin, a bad spacing, or num_threads < 0.
   CollisionWorld(std::vector<Superquadric> objects, const Plane& table,
                  const std::vector<Eigen::Vector3d>& observed_points_W,
                  const Eigen::Vector3d& sensor_origin_W, double model_sample_spacing_m = 0.005,
