@@ -97,14 +97,11 @@ int RunPlan(const PlanArgs& args) {
   PlannerOptions options = BuildPlannerOptions(args);
   OutputFrame frame;
   if (!args.camera_pose.empty()) frame.X_WC = ParsePose(args.camera_pose, "--camera-pose");
-  std::optional<RobotFilter> robot;
   if (args.robot.empty() && (!args.robot_base.empty() || !args.reach.empty())) {
     throw UsageError("--robot-base and --reach need --robot, pass e.g. --robot ur5");
   }
-  if (!args.robot.empty()) {
-    robot.emplace(PlanRobotFilter(args, frame, options.gripper));
-    robot->ApplyTo(&options.grasp);
-  }
+  // The hooks share the arm: the filter itself need not outlive this line.
+  if (!args.robot.empty()) PlanRobotFilter(args, frame, options.gripper).ApplyTo(&options.grasp);
   if (!args.output.empty()) CheckOutputPath(args.output);
   if (!args.html.empty()) CheckOutputPath(args.html);
 
