@@ -593,6 +593,11 @@ TEST_F(CloudIoTest, ThrowsForHugeDeclaredSizesInEveryHeaderField) {
       "ply\nformat ascii 1.0\nobj_info num_cols 3000000000\nobj_info num_rows 1\n"
       "element vertex 3\n" +
           ply_xyz,
+      // An obj_info size after the vertex element resizes PCL's cloud to 2 x 1
+      // (a fuzzer finding: PCL asserts while storing the third vertex).
+      "ply\nformat ascii 1.0\nelement vertex 3\nobj_info num_cols 2\n" + ply_xyz,
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nobj_info num_cols 1\nobj_info num_rows 1\nend_header\n",
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nelement face 4000000000\nproperty list uchar int vertex_indices\n"
       "end_header\n",

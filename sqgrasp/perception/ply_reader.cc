@@ -56,6 +56,12 @@ struct PlyHeader {
   // obj_info num_cols and num_rows, where given.
   std::optional<std::uint64_t> num_cols;
   std::optional<std::uint64_t> num_rows;
+  // The cloud size PCL ends up with, following its callbacks in header
+  // order: obj_info num_cols/num_rows set the width/height, and the vertex
+  // element, when either is still 0, makes them (vertex count) x 1. An
+  // obj_info line after the vertex element thus resizes the cloud again.
+  std::uint64_t pcl_width = 0;
+  std::uint64_t pcl_height = 0;
   // Bytes up to and including the end_header line.
   std::uint64_t header_bytes = 0;
 };
@@ -73,6 +79,7 @@ void ReadObjInfo(const std::string& path, const std::vector<std::string>& tokens
     FailPlyHeader(path, "obj_info " + tokens[1] + " " + tokens[2] + " is too large");
   }
   (tokens[1] == "num_cols" ? header->num_cols : header->num_rows) = value;
+  (tokens[1] == "num_cols" ? header->pcl_width : header->pcl_height) = value;
 }
 
 void ReadFormat(const std::string& path, const std::string& where,
@@ -97,6 +104,10 @@ void ReadElement(const std::string& path, const std::string& where,
     if (other.name == element.name) {
       FailPlyHeader(path, "element '" + element.name + "' appears twice");
     }
+  }
+  if (element.name == "vertex" && (header->pcl_width == 0 || header->pcl_height == 0)) {
+    header->pcl_width = element.count;
+    header->pcl_height = 1;
   }
   header->elements.push_back(element);
 }
@@ -231,6 +242,17 @@ void CheckColourChannels(const std::string& path, const PlyElement& vertex) {
   }
 }
 
+// PCL stores vertex k at row k of a cloud of pcl_width x pcl_height points
+// and asserts (aborting the process) past its end: an obj_info size given
+// after the vertex element, or only one of the two, can leave it too small.
+void CheckPclCloudHoldsVertices(const std::string& path, const PlyHeader& header,
+                                const PlyElement& vertex) {
+  if (header.pcl_width * header.pcl_height >= vertex.count) return;
+  FailPlyHeader(path, "obj_info num_cols and num_rows make a " + std::to_string(header.pcl_width) +
+                          " x " + std::to_string(header.pcl_height) + " cloud for " +
+                          std::to_string(vertex.count) + " vertices");
+}
+
 // PCL 1.13's PLY reader asserts (aborting the process) or allocates whatever
 // the header declares when the header is inconsistent: colour channels
 // missing or out of order, alpha without colour, list properties in the
@@ -246,6 +268,7 @@ void CheckPlyHeader(const std::string& path) {
     if (element.name != "vertex") continue;
     if (element.has_list) FailPlyHeader(path, "the vertex element has a list property");
     CheckVertexGrid(path, header, element);
+    CheckPclCloudHoldsVertices(path, header, element);
     CheckColourChannels(path, element);
   }
 }
