@@ -39,6 +39,14 @@ readonly PACKAGES=(
   libjs-three
   chromium
   clang-format
+  # python/: the Python module (pybind11, numpy), its tests (pytest), the
+  # Open3D interop and the Dask sweep example.
+  pybind11-dev
+  python3-dev
+  python3-numpy
+  python3-pytest
+  python3-open3d
+  python3-distributed
   # scripts/fuzz.sh: libFuzzer, ASan and UBSan come with clang's runtime.
   clang-14
   libclang-rt-14-dev

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "sqgrasp/common/assert.h"
+#include "sqgrasp/common/format.h"
 #include "sqgrasp/perception/internal/io_util.h"
 
 namespace sqgrasp {
@@ -299,38 +300,85 @@ DepthIntrinsics ReadDepthIntrinsics(const std::string& yaml_path) {
   return intrinsics;
 }
 
-PointCloud ReadDepthImage(const std::string& png_path, const std::string& intrinsics_path) {
-  const DepthIntrinsics intrinsics = ReadDepthIntrinsics(intrinsics_path);
-  const std::vector<std::uint16_t> depth = ReadPng(png_path, intrinsics);
+namespace {
 
+// The back-projection of ReadDepthImage() and DepthToCloud(), for either
+// sample type: zero, negative and non-finite depths are pixels without a
+// return.
+template <typename Sample>
+PointCloud BackProject(const PinholeCamera& camera, double depth_scale, Span<const Sample> depth,
+                       const char* caller, const std::string& source,
+                       const std::string& scale_source) {
   PointCloud cloud;
-  cloud.width = intrinsics.camera.width;
-  cloud.height = intrinsics.camera.height;
-  cloud.num_source_points = intrinsics.camera.width * intrinsics.camera.height;
-  for (int v = 0; v < intrinsics.camera.height; ++v) {
-    for (int u = 0; u < intrinsics.camera.width; ++u) {
-      const int index = v * intrinsics.camera.width + u;
-      if (depth[index] == 0) continue;
-      const double z = depth[index] * intrinsics.depth_scale;
-      const Eigen::Vector3d p_C((u - intrinsics.camera.cx) * z / intrinsics.camera.fx,
-                                (v - intrinsics.camera.cy) * z / intrinsics.camera.fy, z);
+  cloud.width = camera.width;
+  cloud.height = camera.height;
+  cloud.num_source_points = camera.width * camera.height;
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      const int index = v * camera.width + u;
+      const double z = static_cast<double>(depth[index]) * depth_scale;
+      if (!(z > 0.0) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p_C((u - camera.cx) * z / camera.fx, (v - camera.cy) * z / camera.fy,
+                                z);
       cloud.points.push_back(p_C);
       cloud.source_indices.push_back(index);
     }
   }
   if (cloud.points.empty()) {
-    Fail("ReadDepthImage", png_path,
+    Fail(caller, source,
          "has depth 0 (invalid) in every pixel; pass a depth image with valid measurements.");
   }
   const double extent_m = internal::Extent(cloud.points);
   if (!std::isfinite(extent_m) || extent_m > internal::kMaxCloudExtentM) {
     std::ostringstream problem;
-    problem << "spans " << extent_m << " m with depth_scale " << intrinsics.depth_scale << " from '"
-            << intrinsics_path << "', more than " << internal::kMaxCloudExtentM
+    problem << "spans " << extent_m << " m with depth_scale " << depth_scale << scale_source
+            << ", more than " << internal::kMaxCloudExtentM
             << " m: check depth_scale (metres per depth unit, 0.001 for millimetre PNGs).";
-    Fail("ReadDepthImage", png_path, problem.str());
+    Fail(caller, source, problem.str());
   }
   return cloud;
+}
+
+template <typename Sample>
+PointCloud CheckedBackProject(const PinholeCamera& camera, double depth_scale,
+                              Span<const Sample> depth, const std::string& source) {
+  camera.Validate("DepthToCloud");
+  if (!(depth_scale > 0.0) || !std::isfinite(depth_scale)) {
+    Fail("DepthToCloud", source,
+         "has depth_scale " + FormatNumber(depth_scale) +
+             "; pass metres per depth unit, finite and positive (0.001 for millimetres).");
+  }
+  if (static_cast<long long>(depth.size()) != camera.num_pixels()) {
+    Fail("DepthToCloud", source,
+         "has " + std::to_string(depth.size()) + " depth samples for a " +
+             std::to_string(camera.width) + " x " + std::to_string(camera.height) +
+             " camera; pass one per pixel, row-major.");
+  }
+  return BackProject(camera, depth_scale, depth, "DepthToCloud", source, "");
+}
+
+}  // namespace
+
+PointCloud DepthToCloud(const PinholeCamera& camera, double depth_scale,
+                        Span<const std::uint16_t> depth, const std::string& source) {
+  return CheckedBackProject(camera, depth_scale, depth, source);
+}
+
+PointCloud DepthToCloud(const PinholeCamera& camera, double depth_scale, Span<const float> depth,
+                        const std::string& source) {
+  return CheckedBackProject(camera, depth_scale, depth, source);
+}
+
+PointCloud DepthToCloud(const PinholeCamera& camera, double depth_scale, Span<const double> depth,
+                        const std::string& source) {
+  return CheckedBackProject(camera, depth_scale, depth, source);
+}
+
+PointCloud ReadDepthImage(const std::string& png_path, const std::string& intrinsics_path) {
+  const DepthIntrinsics intrinsics = ReadDepthIntrinsics(intrinsics_path);
+  const std::vector<std::uint16_t> depth = ReadPng(png_path, intrinsics);
+  return BackProject(intrinsics.camera, intrinsics.depth_scale, Span<const std::uint16_t>(depth),
+                     "ReadDepthImage", png_path, " from '" + intrinsics_path + "'");
 }
 
 PointCloud ReadCloudInput(const std::string& path, const std::string& intrinsics_path) {

@@ -1,8 +1,10 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "sqgrasp/common/pinhole_camera.h"
+#include "sqgrasp/common/span.h"
 #include "sqgrasp/perception/cloud_io.h"
 
 namespace sqgrasp {
@@ -38,6 +40,21 @@ DepthIntrinsics ReadDepthIntrinsics(const std::string& yaml_path);
 /// intrinsics', every pixel is zero, or the cloud spans over 50 m (a wrong
 /// depth_scale).
 PointCloud ReadDepthImage(const std::string& png_path, const std::string& intrinsics_path);
+
+/// The back-projection of ReadDepthImage() on depth samples in memory (one
+/// per pixel of `camera`, row-major; metres = sample · depth_scale); zero,
+/// negative and non-finite samples are pixels without a return. `source`
+/// names the samples in messages (the Python module passes "depth").
+/// @throws std::invalid_argument naming the source when the camera is
+/// invalid, depth_scale is not finite and positive, the sample count is not
+/// the camera's pixel count, no sample is valid, or the cloud spans over
+/// 50 m.
+PointCloud DepthToCloud(const PinholeCamera& camera, double depth_scale,
+                        Span<const std::uint16_t> depth, const std::string& source);
+PointCloud DepthToCloud(const PinholeCamera& camera, double depth_scale, Span<const float> depth,
+                        const std::string& source);
+PointCloud DepthToCloud(const PinholeCamera& camera, double depth_scale, Span<const double> depth,
+                        const std::string& source);
 
 /// Reads any supported input: a `.png` depth image (then `intrinsics_path` is
 /// required) with ReadDepthImage(), anything else with ReadPointCloud() (then

@@ -1,0 +1,1 @@
+"""Open3D interop (docs/python.md); filled in later."""

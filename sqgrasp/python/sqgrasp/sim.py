@@ -1,0 +1,1 @@
+"""The simulator as an environment (docs/python.md); filled in by the sim work."""

@@ -1,0 +1,94 @@
+"""Readers, clouds from arrays and depth, and segmentation from Python."""
+
+import numpy as np
+import pytest
+
+import sqgrasp
+
+
+@pytest.fixture(scope="module")
+def learn0(shared_data):
+    return sqgrasp.read_point_cloud(str(shared_data / "mosd" / "learn" / "learn0.pcd"))
+
+
+def test_read_point_cloud_is_organised_with_colour(learn0):
+    assert learn0.organised
+    assert (learn0.width, learn0.height) == (640, 480)
+    points = learn0.points
+    assert points.shape == (len(learn0), 3) and points.dtype == np.float64
+    assert np.isfinite(points).all()
+    assert not points.flags.writeable
+    assert learn0.colors.shape == (len(learn0), 3)
+    assert learn0.source_indices.max() < 640 * 480
+    assert learn0.labels is not None and learn0.labels.shape == (len(learn0),)
+
+
+def test_points_view_outlives_the_cloud(shared_data):
+    points = sqgrasp.read_point_cloud(str(shared_data / "mosd" / "learn" / "learn1.pcd")).points
+    assert np.isfinite(points).all() and points.shape[1] == 3
+
+
+def test_missing_file_raises_value_error_naming_it(tmp_path):
+    missing = tmp_path / "nope.pcd"
+    with pytest.raises(ValueError, match="nope.pcd"):
+        sqgrasp.read_point_cloud(str(missing))
+
+
+def test_from_points_organised_drops_non_finite_pixels():
+    grid = np.zeros((4, 5, 3))
+    grid[..., 2] = 1.0
+    grid[1, 2] = np.nan
+    cloud = sqgrasp.PointCloud.from_points(grid)
+    assert cloud.organised and (cloud.width, cloud.height) == (5, 4)
+    assert len(cloud) == 19
+    assert 1 * 5 + 2 not in set(cloud.source_indices.tolist())
+
+
+def test_from_points_rejects_bad_shapes_and_non_finite_rows():
+    with pytest.raises(ValueError, match=r"\(N, 3\)"):
+        sqgrasp.PointCloud.from_points(np.zeros((10, 2)))
+    bad = np.zeros((10, 3))
+    bad[3, 1] = np.inf
+    with pytest.raises(ValueError, match="row 3"):
+        sqgrasp.PointCloud.from_points(bad)
+    with pytest.raises(ValueError, match="colors"):
+        sqgrasp.PointCloud.from_points(np.zeros((10, 3)), colors=np.zeros((9, 3), np.uint8))
+
+
+def test_from_depth_matches_the_pinhole_model():
+    K = np.array([[500.0, 0, 2.0], [0, 400.0, 1.0], [0, 0, 1]])
+    depth = np.zeros((3, 4), np.uint16)
+    depth[2, 3] = 1500
+    cloud = sqgrasp.PointCloud.from_depth(depth, K, depth_scale=0.001)
+    assert len(cloud) == 1 and cloud.source_indices[0] == 2 * 4 + 3
+    np.testing.assert_allclose(cloud.points[0], [(3 - 2.0) * 1.5 / 500, (2 - 1.0) * 1.5 / 400, 1.5])
+    with pytest.raises(ValueError, match="every pixel"):
+        sqgrasp.PointCloud.from_depth(np.zeros((3, 4)), K)
+    with pytest.raises(ValueError, match="depth_scale"):
+        sqgrasp.PointCloud.from_depth(depth, K, depth_scale=-1.0)
+    with pytest.raises(ValueError, match="K must be"):
+        sqgrasp.PointCloud.from_depth(depth, np.eye(4))
+
+
+def test_segment_matches_array_and_cloud_input(learn0):
+    from_cloud = sqgrasp.segment(learn0)
+    assert from_cloud.ok and len(from_cloud.objects) >= 2
+    assert from_cloud.labels.shape == (len(learn0),)
+    assert set(np.unique(from_cloud.labels)) >= {sqgrasp.TABLE_LABEL, sqgrasp.FIRST_OBJECT_LABEL}
+    # The same points as a bare array (unorganised, same sensor origin).
+    from_array = sqgrasp.segment(np.ascontiguousarray(learn0.points),
+                                 sensor_origin=learn0.sensor_origin)
+    assert from_array.ok and len(from_array.objects) >= 1
+    grid = sqgrasp.labels_per_source_point(from_cloud.labels, learn0)
+    assert grid.shape == (480, 640)
+
+
+def test_segment_options_keywords_and_validation(learn0):
+    euclidean = sqgrasp.segment(learn0, mode="euclidean")
+    assert euclidean.ok
+    with pytest.raises(TypeError, match="no option 'voxel_size'"):
+        sqgrasp.segment(learn0, voxel_size=0.01)
+    with pytest.raises(ValueError, match="voxel_size_m"):
+        sqgrasp.segment(learn0, voxel_size_m=-1.0)
+    with pytest.raises(ValueError):
+        sqgrasp.SegmentationOptions(mode="bogus")
