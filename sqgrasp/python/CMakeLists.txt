@@ -49,8 +49,10 @@ target_compile_definitions(_sqgrasp PRIVATE SQGRASP_VERSION="${PROJECT_VERSION}"
     $<$<TARGET_EXISTS:sqgrasp_sim>:SQGRASP_PYTHON_HAS_SIM=1>)
 set_target_properties(_sqgrasp PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${SQGRASP_PYTHON_PACKAGE_DIR})
 
-# The pure-Python submodules, copied beside the extension whenever they change.
-set(_sqgrasp_python_files __init__.py sim.py open3d.py)
+# The pure-Python submodules (every sqgrasp/*.py), copied beside the extension
+# whenever they change.
+file(GLOB _sqgrasp_python_files RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/sqgrasp CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/sqgrasp/*.py)
 set(_sqgrasp_python_outputs "")
 foreach(_file IN LISTS _sqgrasp_python_files)
   add_custom_command(OUTPUT ${SQGRASP_PYTHON_PACKAGE_DIR}/${_file}
@@ -69,12 +71,9 @@ install(FILES ${_sqgrasp_python_outputs} DESTINATION ${SQGRASP_PYTHON_INSTALL_DI
 # The pytest suites, one ctest test per file so that ctest runs them in
 # parallel. A pytest skip is reported by ctest as skipped, never as passed.
 if(BUILD_TESTING)
-  set(_sqgrasp_python_tests test_perception.py test_geometry.py test_fitting.py test_gripper.py
-      test_robot.py test_plan.py test_sim.py test_open3d.py test_sweep.py test_examples.py)
+  file(GLOB _sqgrasp_python_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/tests CONFIGURE_DEPENDS
+       ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
   foreach(_test IN LISTS _sqgrasp_python_tests)
-    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${_test})
-      continue()
-    endif()
     get_filename_component(_name ${_test} NAME_WE)
     add_test(NAME python_${_name}
         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -rs

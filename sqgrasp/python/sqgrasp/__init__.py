@@ -27,35 +27,8 @@ from ._sqgrasp import (  # noqa: F401  (the public API)
 
 __version__ = _sqgrasp.__version__
 
-
-def _options(cls, options, kwargs, name):
-    """An options object: `options` (or the defaults) with `kwargs` applied."""
-    if options is None:
-        return cls(**kwargs)
-    if not isinstance(options, cls):
-        raise TypeError(f"{name} must be a {cls.__name__}, got {type(options).__name__}")
-    if kwargs:
-        merged = cls()
-        for key in dir(options):
-            if not key.startswith("_") and not callable(getattr(options, key)):
-                setattr(merged, key, getattr(options, key))
-        for key, value in kwargs.items():
-            if not hasattr(merged, key) or key.startswith("_"):
-                cls(**{key: value})  # raises TypeError naming the known options
-            setattr(merged, key, value)
-        return merged
-    return options
+# The Python-side wrappers of each part of the library, one private module
+# each (their __all__ lists what they add to the package).
+from ._segment import *  # noqa: E402,F401,F403
 
 
-def segment(cloud, options=None, sensor_origin=None, **kwargs):
-    """Finds the table and the objects on it, as `sqgrasp segment` does.
-
-    cloud: a PointCloud, an (N, 3) array or an organised (H, W, 3) array, metres,
-    in the sensor's frame. options: a SegmentationOptions; keyword arguments set
-    single options (e.g. mode="euclidean"). sensor_origin: (3,) overrides the
-    cloud's. Returns a Segmentation whose `labels` has one entry per cloud point
-    (for an (H, W, 3) array input: per finite point; labels_per_source_point()
-    spreads them on the grid). Raises ValueError for bad input.
-    """
-    opts = _options(SegmentationOptions, options, kwargs, "options")
-    return _sqgrasp._segment(cloud, opts, sensor_origin)
