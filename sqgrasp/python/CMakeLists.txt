@@ -7,7 +7,11 @@
 # Like every optional part it switches itself off when a dependency is missing.
 option(SQGRASP_BUILD_PYTHON "Build the Python module (needs pybind11-dev, python3-dev, python3-numpy)"
        ON)
-if(NOT SQGRASP_BUILD_PYTHON)
+if(NOT SQGRASP_BUILD_PYTHON OR SQGRASP_SANITIZE)
+  if(SQGRASP_SANITIZE)
+    message(STATUS "sqgrasp: the Python module is not built with SQGRASP_SANITIZE (the "
+            "interpreter does not load the sanitizer runtimes)")
+  endif()
   return()
 endif()
 

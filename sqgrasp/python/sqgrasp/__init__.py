@@ -11,6 +11,11 @@ from ._sqgrasp import (  # noqa: F401  (the public API)
     FIRST_OBJECT_LABEL,
     TABLE_LABEL,
     CropBox,
+    GraspOptions,
+    PlannerOptions,
+    PlanResult,
+    SceneOptions,
+    SceneResult,
     DepthIntrinsics,
     PinholeCamera,
     Plane,
@@ -30,5 +35,6 @@ __version__ = _sqgrasp.__version__
 # The Python-side wrappers of each part of the library, one private module
 # each (their __all__ lists what they add to the package).
 from ._segment import *  # noqa: E402,F401,F403
+from ._plan import *  # noqa: E402,F401,F403
 
 

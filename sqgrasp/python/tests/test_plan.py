@@ -1,0 +1,157 @@
+"""Planner from Python: arrays in ranking order, and to_json() equal to `sqgrasp plan`."""
+
+import json
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import sqgrasp
+
+
+def _without_timing(document):
+    """The sqgrasp/1 document without its wall times (they differ run to run)."""
+    document = dict(document)
+    document.pop("timing_ms")
+    for obj in document["objects"]:
+        if obj.get("fit"):
+            obj["fit"] = {k: v for k, v in obj["fit"].items() if k != "time_ms"}
+    return document
+
+
+def _cli_plan(bin_dir, tmp_path, scene, *args):
+    out = tmp_path / "cli.json"
+    subprocess.run([str(bin_dir / "sqgrasp"), "plan", str(scene), "-o", str(out), *args],
+                   check=True, capture_output=True)
+    return json.loads(out.read_text())
+
+
+@pytest.fixture(scope="module")
+def scene(shared_data):
+    return shared_data / "mosd" / "learn" / "learn3.pcd"
+
+
+@pytest.fixture(scope="module")
+def cloud(scene):
+    return sqgrasp.read_point_cloud(str(scene))
+
+
+def test_default_plan_equals_cli(bin_dir, tmp_path, scene, cloud):
+    result = sqgrasp.Planner().plan(cloud)
+    ours = json.loads(result.to_json())
+    assert ours["frame"] == "camera" and len(ours["grasps"]) > 0
+    assert _without_timing(ours) == _without_timing(_cli_plan(bin_dir, tmp_path, scene))
+
+
+def test_options_and_world_frame_equal_cli(bin_dir, tmp_path, scene, cloud):
+    pose_words = ["0.5", "-0.2", "0.8", "0", "1", "0", "0"]
+    X_WC = np.eye(4)
+    X_WC[:3, :3] = np.diag([1.0, -1.0, -1.0])  # the quaternion (w, x, y, z) = (0, 1, 0, 0)
+    X_WC[:3, 3] = [0.5, -0.2, 0.8]
+    planner = sqgrasp.Planner(gripper="robotiq-2f85", top_per_object=3, friction=0.4)
+    result = planner.plan(cloud, camera_pose=X_WC)
+    assert result.frame == "world"
+    ours = json.loads(result.to_json(top_overall=4))
+    cli = _cli_plan(bin_dir, tmp_path, scene, "--gripper", "robotiq-2f85", "--top", "3",
+                    "--friction", "0.4", "--camera-pose", *pose_words, "--top-overall", "4")
+    assert _without_timing(ours) == _without_timing(cli)
+
+
+def test_robot_filter_equals_cli(bin_dir, tmp_path, scene, cloud):
+    # A UR5 on the table top beside the objects, in the camera frame (x right,
+    # y down, z forward): its base z axis is the camera's -y (up).
+    base_words = ["0.0", "0.3", "1.0", "0.7071067811865476", "0.7071067811865476", "0", "0"]
+    X_WB = np.eye(4)
+    X_WB[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]
+    X_WB[:3, 3] = [0.0, 0.3, 1.0]
+    result = sqgrasp.Planner(robot="ur5", robot_base=X_WB).plan(cloud)
+    cli = _cli_plan(bin_dir, tmp_path, scene, "--robot", "ur5", "--robot-base", *base_words)
+    assert _without_timing(json.loads(result.to_json())) == _without_timing(cli)
+
+
+def test_arrays_follow_the_ranking(cloud):
+    result = sqgrasp.Planner().plan(cloud)
+    document = json.loads(result.to_json())
+    m = len(document["grasps"])
+    assert result.poses.shape == (m, 4, 4) and result.pregrasp_poses.shape == (m, 4, 4)
+    assert result.widths.shape == result.scores.shape == result.object_ids.shape == (m,)
+    for k, grasp in enumerate(document["grasps"]):
+        np.testing.assert_allclose(result.poses[k][:3, 3], grasp["position_m"], atol=1e-12)
+        np.testing.assert_allclose(result.poses[k][:3, 2], grasp["approach"], atol=1e-12)
+        np.testing.assert_allclose(result.pregrasp_poses[k][:3, 3], grasp["pregrasp_position_m"],
+                                   atol=1e-12)
+        assert result.widths[k] == pytest.approx(grasp["width_m"])
+        assert result.scores[k] == pytest.approx(grasp["score"])
+        assert result.object_ids[k] == grasp["object_id"]
+    assert np.all(np.diff(result.scores) <= 1e-12)
+    objects = result.objects
+    assert [o.id for o in objects] == [o["id"] for o in document["objects"]]
+    assert sum(o.num_grasps > 0 for o in objects) >= 2
+    for o in objects:
+        if o.superquadric is not None:
+            assert o.superquadric.inside_outside(o.superquadric.center[None, :])[0] < 1.0
+    assert result.table is not None
+
+
+def test_zero_copy_array_input_matches_cloud_input(cloud):
+    planner = sqgrasp.Planner()
+    points = np.ascontiguousarray(cloud.points)
+    from_array = planner.plan(points, sensor_origin=cloud.sensor_origin)
+    unorganised = sqgrasp.PointCloud.from_points(points, sensor_origin=cloud.sensor_origin)
+    from_cloud = planner.plan(unorganised)
+    assert _without_timing(json.loads(from_array.to_json())) == \
+        _without_timing(json.loads(from_cloud.to_json()))
+
+
+def test_plan_from_several_threads(cloud):
+    planner = sqgrasp.Planner(num_threads=1)
+    expected = _without_timing(json.loads(planner.plan(cloud).to_json()))
+    results = [None] * 3
+
+    def work(k):
+        results[k] = _without_timing(json.loads(planner.plan(cloud).to_json()))
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(r == expected for r in results)
+
+
+def test_fit_scene_equals_cli(bin_dir, tmp_path, scene, cloud):
+    ours = json.loads(sqgrasp.fit_scene(cloud).to_json())
+    out = tmp_path / "fit.json"
+    subprocess.run([str(bin_dir / "sqgrasp"), "fit", str(scene), "-o", str(out)], check=True,
+                   capture_output=True)
+    assert _without_timing(ours) == _without_timing(json.loads(out.read_text()))
+
+
+def test_to_html_is_a_page(cloud):
+    page = sqgrasp.Planner().plan(cloud).to_html(title="learn3")
+    assert page.startswith("<!DOCTYPE html>") and "learn3" in page
+
+
+def test_bad_input_raises_value_error(cloud):
+    with pytest.raises(ValueError, match="unknown gripper|franka"):
+        sqgrasp.Planner(gripper="no-such-hand")
+    with pytest.raises(ValueError, match="top_per_object"):
+        sqgrasp.Planner(top_per_object=-1)
+    with pytest.raises(ValueError, match="normalized or thesis"):
+        sqgrasp.Planner(score="best")
+    with pytest.raises(ValueError, match="friction"):
+        sqgrasp.Planner(friction=-1.0)
+    with pytest.raises(ValueError, match="robot_base"):
+        sqgrasp.Planner(robot="ur5")
+    with pytest.raises(ValueError, match="need robot"):
+        sqgrasp.Planner(robot_base=np.eye(4))
+    planner = sqgrasp.Planner()
+    with pytest.raises(ValueError, match=r"\(N, 3\)"):
+        planner.plan(np.zeros((10, 2)))
+    with pytest.raises(ValueError, match="camera_pose"):
+        planner.plan(cloud, camera_pose=np.ones((4, 4)))
+    with pytest.raises(ValueError, match="top_overall"):
+        planner.plan(cloud).to_json(top_overall=-2)
+    with pytest.raises(TypeError):
+        sqgrasp.Planner(no_such_option=1)
