@@ -87,6 +87,7 @@ struct CloudInput {
   CloudView view;
   std::shared_ptr<const PointCloud> owned;  ///< when converted (or the PointCloud passed)
   DoubleArray keep_alive;                   ///< the caller's buffer, for the zero-copy path
+  py::object keep_cloud;                    ///< the caller's PointCloud, when one was passed
 };
 CloudInput ToCloudInput(const py::handle& cloud, const py::handle& sensor_origin,
                         const char* what);

@@ -156,6 +156,7 @@ CloudInput ToCloudInput(const py::handle& cloud, const py::handle& sensor_origin
   if (py::isinstance<PointCloud>(cloud)) {
     const PointCloud& c = cloud.cast<const PointCloud&>();
     input.view = CloudView(c);
+    input.keep_cloud = py::reinterpret_borrow<py::object>(cloud);
     if (!sensor_origin.is_none()) input.view.sensor_origin = ToVector3(sensor_origin, "sensor_origin");
     return input;
   }

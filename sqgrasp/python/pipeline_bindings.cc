@@ -40,8 +40,8 @@ struct PyPlan {
   PlanResult plan;
   PlannerOptions options;
   OutputFrame frame;
-  std::vector<Eigen::Vector3d> points_C;
-  Eigen::Vector3d sensor_origin_C = Eigen::Vector3d::Zero();
+  /// The input, kept alive without a copy (the viewer draws its points).
+  CloudInput input;
 };
 
 // One ranked grasp's fields, in the output frame.
@@ -77,10 +77,10 @@ py::array_t<T> ToArray(const std::vector<T>& values) {
 
 std::shared_ptr<PyPlan> RunPlan(const PyPlanner& self, const py::handle& cloud,
                                 const py::handle& sensor_origin, const py::handle& camera_pose) {
-  const CloudInput input = ToCloudInput(cloud, sensor_origin, "cloud");
   auto result = std::make_shared<PyPlan>();
+  result->input = ToCloudInput(cloud, sensor_origin, "cloud");
+  const CloudInput& input = result->input;
   if (!camera_pose.is_none()) result->frame.X_WC = ToIsometry(camera_pose, "camera_pose");
-  result->sensor_origin_C = input.view.sensor_origin;
   {
     py::gil_scoped_release release;
     if (self.robot) {
@@ -96,7 +96,6 @@ std::shared_ptr<PyPlan> RunPlan(const PyPlanner& self, const py::handle& cloud,
       result->plan = self.planner->Plan(input.view);
       result->options = self.options;
     }
-    result->points_C.assign(input.view.points.begin(), input.view.points.end());
   }
   return result;
 }
@@ -301,8 +300,10 @@ void BindPipeline(py::module_& m) {
       .def(
           "to_html",
           [](const PyPlan& p, const std::string& title) {
-            return RenderViewerHtml(
-                PlanViewerScene(p.plan, p.options, p.points_C, p.sensor_origin_C, p.frame, title));
+            const std::vector<Eigen::Vector3d> points_C(p.input.view.points.begin(),
+                                                        p.input.view.points.end());
+            return RenderViewerHtml(PlanViewerScene(p.plan, p.options, points_C,
+                                                    p.input.view.sensor_origin, p.frame, title));
           },
           py::arg("title") = "sqgrasp plan",
           "The self-contained viewer page of `sqgrasp plan --html`, as text.");
