@@ -163,6 +163,8 @@ if(BUILD_TESTING)
           -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
           -DBUILD_TYPE=$<CONFIG>
           "-DEXTRA_FLAGS=${_sqgrasp_check_flags}"
+          "-DPYTHON=$<$<TARGET_EXISTS:_sqgrasp>:${SQGRASP_PYTHON3}>"
+          "-DPYTHON_DIR=$<$<TARGET_EXISTS:_sqgrasp>:${SQGRASP_PYTHON_INSTALL_DIR}>"
           -P ${PROJECT_SOURCE_DIR}/cmake/InstallCheck.cmake)
   set_tests_properties(install_check PROPERTIES TIMEOUT 300 LABELS install)
 endif()

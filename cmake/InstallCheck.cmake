@@ -1,7 +1,11 @@
 # ctest script: installs the build tree into a scratch prefix, then configures,
 # builds and runs cmake/install_check against it with find_package(sqgrasp).
 #   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX_COMPILER=...
-#         -DBUILD_TYPE=... -DEXTRA_FLAGS=... -P InstallCheck.cmake
+#         -DBUILD_TYPE=... -DEXTRA_FLAGS=... [-DPYTHON=... -DPYTHON_DIR=...]
+#         -P InstallCheck.cmake
+# With PYTHON (the interpreter) and PYTHON_DIR (the package's directory below
+# the prefix), it also imports the installed Python package and plans on a
+# small synthetic cloud with it.
 
 function(run_step description)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE result)
@@ -22,3 +26,8 @@ run_step("configuring the consumer project"
     "-DCMAKE_EXE_LINKER_FLAGS=${EXTRA_FLAGS}")
 run_step("building the consumer project" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run_step("running the consumer" ${WORK_DIR}/build/consumer)
+if(PYTHON)
+  run_step("importing the installed Python package"
+      ${CMAKE_COMMAND} -E env PYTHONPATH=${WORK_DIR}/prefix/${PYTHON_DIR}
+      ${PYTHON} ${SOURCE_DIR}/check_python.py ${WORK_DIR}/prefix)
+endif()
