@@ -12,14 +12,24 @@ from ._sqgrasp import (  # noqa: F401  (the public API)
     TABLE_LABEL,
     CropBox,
     DepthIntrinsics,
+    FitOptions,
+    FitResult,
+    FitSummary,
+    GripperSpec,
     PinholeCamera,
     Plane,
     PointCloud,
     SceneObject,
     Segmentation,
     SegmentationOptions,
+    Superquadric,
     TableEstimate,
+    gripper_bodies,
+    gripper_preset,
+    gripper_preset_names,
     labels_per_source_point,
+    load_gripper,
+    parse_gripper_yaml,
     read_depth_image,
     read_depth_intrinsics,
     read_point_cloud,
@@ -30,5 +40,6 @@ __version__ = _sqgrasp.__version__
 # The Python-side wrappers of each part of the library, one private module
 # each (their __all__ lists what they add to the package).
 from ._segment import *  # noqa: E402,F401,F403
+from ._fitting import *  # noqa: E402,F401,F403
 
 
