@@ -11,20 +11,30 @@ from ._sqgrasp import (  # noqa: F401  (the public API)
     FIRST_OBJECT_LABEL,
     TABLE_LABEL,
     CropBox,
-    GraspOptions,
-    PlannerOptions,
-    PlanResult,
-    SceneOptions,
-    SceneResult,
     DepthIntrinsics,
+    FitOptions,
+    FitResult,
+    FitSummary,
+    GraspOptions,
+    GripperSpec,
     PinholeCamera,
+    PlanResult,
     Plane,
+    PlannerOptions,
     PointCloud,
     SceneObject,
+    SceneOptions,
+    SceneResult,
     Segmentation,
     SegmentationOptions,
+    Superquadric,
     TableEstimate,
+    gripper_bodies,
+    gripper_preset,
+    gripper_preset_names,
     labels_per_source_point,
+    load_gripper,
+    parse_gripper_yaml,
     read_depth_image,
     read_depth_intrinsics,
     read_point_cloud,
@@ -35,6 +45,7 @@ __version__ = _sqgrasp.__version__
 # The Python-side wrappers of each part of the library, one private module
 # each (their __all__ lists what they add to the package).
 from ._segment import *  # noqa: E402,F401,F403
+from ._fitting import *  # noqa: E402,F401,F403
 from ._plan import *  # noqa: E402,F401,F403
 
 
