@@ -372,7 +372,13 @@ void BindRobot(py::module_& m) {
               throw py::value_error("num_threads is " + std::to_string(num_threads) +
                                     "; use 0 (all cores) or a positive count.");
             }
-            const std::vector<Eigen::Isometry3d> poses = ToIsometries(X, "X");
+            // Checked in place (the message only for a bad pose), then solved.
+            const PosesView view = ToPoses(X, "X");
+            std::vector<Eigen::Isometry3d> poses(view.count);
+            for (std::size_t i = 0; i < view.count; ++i) {
+              if (!IsRigid(view.pose(i))) ThrowBadPose(view, i, "X");
+              poses[i] = PoseFromRows(view.pose(i));
+            }
             std::vector<std::vector<Eigen::VectorXd>> solutions(poses.size());
             {
               py::gil_scoped_release release;
@@ -384,13 +390,6 @@ void BindRobot(py::module_& m) {
                           });
             }
             const int dof = r.dof();
-            if (!flat) {
-              py::list out(poses.size());
-              for (std::size_t i = 0; i < poses.size(); ++i) {
-                out[i] = SolutionsToArray(solutions[i], dof);
-              }
-              return std::move(out);
-            }
             py::array_t<std::int64_t> offsets(static_cast<py::ssize_t>(poses.size() + 1));
             std::int64_t* o = offsets.mutable_data();
             o[0] = 0;
@@ -404,13 +403,27 @@ void BindRobot(py::module_& m) {
                 for (int j = 0; j < dof; ++j) data[(o[i] + s) * dof + j] = solutions[i][s][j];
               }
             }
+            if (!flat) {
+              // Row slices of the one array: a numpy view costs less than half
+              // a new array, which would dominate a closed-form IK call.
+              py::list out(poses.size());
+              for (std::size_t i = 0; i < poses.size(); ++i) {
+                const py::slice rows(static_cast<py::ssize_t>(o[i]),
+                                     static_cast<py::ssize_t>(o[i + 1]), 1);
+                PyObject* view = PyObject_GetItem(all.ptr(), rows.ptr());
+                if (view == nullptr) throw py::error_already_set();
+                PyList_SET_ITEM(out.ptr(), static_cast<py::ssize_t>(i), view);
+              }
+              return std::move(out);
+            }
             return py::make_tuple(all, offsets);
           },
           py::arg("X"), py::arg("num_threads") = 0, py::arg("flat") = false,
           "ik() of every pose of X (M, 4, 4), in one C++ loop with the GIL released on "
           "num_threads threads (0: all cores; batches under 256 poses run on the caller). "
-          "Returns a list of M (K_i, dof) arrays; with flat=True instead (solutions (S, dof), "
-          "offsets (M + 1,) int64): pose i's solutions are solutions[offsets[i]:offsets[i+1]].")
+          "Returns a list of M (K_i, dof) arrays (row views of one array); with flat=True "
+          "instead (solutions (S, dof), offsets (M + 1,) int64): pose i's solutions are "
+          "solutions[offsets[i]:offsets[i+1]].")
       .def(
           "collision_free_ik",
           [](const RobotModel& r, const py::handle& X_BT, const std::vector<Plane>& obstacles,
