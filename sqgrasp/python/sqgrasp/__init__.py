@@ -47,5 +47,6 @@ __version__ = _sqgrasp.__version__
 from ._segment import *  # noqa: E402,F401,F403
 from ._fitting import *  # noqa: E402,F401,F403
 from ._plan import *  # noqa: E402,F401,F403
+from ._robot import *  # noqa: E402,F401,F403
 
 
