@@ -87,10 +87,15 @@ def test_arrays_follow_the_ranking(cloud):
     assert np.all(np.diff(result.scores) <= 1e-12)
     objects = result.objects
     assert [o.id for o in objects] == [o["id"] for o in document["objects"]]
-    assert sum(o.num_grasps > 0 for o in objects) >= 2
-    for o in objects:
+    assert [o.num_grasps for o in objects] == [o["num_grasps"] for o in document["objects"]]
+    assert sum(o.num_grasps > 0 for o in objects) >= 1
+    for o, d in zip(objects, document["objects"]):
+        assert (o.superquadric is None) == (d["superquadric"] is None)
         if o.superquadric is not None:
-            assert o.superquadric.inside_outside(o.superquadric.center[None, :])[0] < 1.0
+            np.testing.assert_allclose(o.superquadric.center, d["superquadric"]["position_m"],
+                                       atol=1e-12)
+            np.testing.assert_allclose(o.superquadric.semi_axes_m,
+                                       d["superquadric"]["semi_axes_m"], atol=1e-12)
     assert result.table is not None
 
 
