@@ -38,3 +38,15 @@ def test_plan_depth_refuses_missing_arguments(source_dir):
                                 str(source_dir / "examples" / "python" / "plan_depth.py")],
                                capture_output=True, text=True)
     assert completed.returncode == 2 and "--from-pcd" in completed.stderr
+
+
+def test_reach_filter(source_dir, shared_data, tmp_path):
+    map_path = tmp_path / "ur5.sqrm"
+    text = _run(source_dir, "reach_filter.py", shared_data / "mosd" / "learn" / "learn3.pcd",
+                "--map", map_path)
+    assert map_path.is_file()
+    assert "UR5 in the loop:" in text and "free hand:" in text
+    # A second run loads the saved map and finds the same grasps.
+    again = _run(source_dir, "reach_filter.py", shared_data / "mosd" / "learn" / "learn3.pcd",
+                 "--map", map_path)
+    assert again.splitlines()[1:] == text.splitlines()[1:]
