@@ -99,12 +99,8 @@ void BindGeometry(py::module_& m) {
       .def(
           "signed_distance",
           [](const Plane& plane, const py::handle& points) {
-            DoubleArray keep;
-            const Span<const Eigen::Vector3d> p = PointsView(points, "points", &keep);
-            py::array_t<double> out(static_cast<py::ssize_t>(p.size()));
-            double* data = out.mutable_data();
-            for (std::size_t i = 0; i < p.size(); ++i) data[i] = plane.SignedDistance(p[i]);
-            return out;
+            return MapRows(points, "points",
+                           [&plane](const Eigen::Vector3d& p) { return plane.SignedDistance(p); });
           },
           py::arg("points"), "Signed distances of (N, 3) points above the plane, metres.")
       .def("__repr__", [](const Plane& p) {

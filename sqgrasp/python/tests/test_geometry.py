@@ -226,3 +226,15 @@ def test_pickle_round_trip(posed, rng):
     points = rng.uniform(-0.1, 0.1, size=(20, 3))
     np.testing.assert_array_equal(copy.inside_outside(points), posed.inside_outside(points))
     np.testing.assert_array_equal(copy.pose, posed.pose)
+
+
+def test_plane_signed_distance():
+    plane = sqgrasp.Plane([0, 0, 2], -1.0)  # z = 0.5 after normalising
+    np.testing.assert_allclose(plane.normal, [0, 0, 1])
+    assert plane.offset_m == pytest.approx(-0.5)
+    points = np.array([[0, 0, 0.5], [1, 2, 1.0], [0, 0, 0.0]])
+    np.testing.assert_allclose(plane.signed_distance(points), [0.0, 0.5, -0.5])
+    with pytest.raises(ValueError, match=r"points must be an \(N, 3\) array"):
+        plane.signed_distance(np.zeros(3))
+    with pytest.raises(ValueError, match="Plane normal"):
+        sqgrasp.Plane([0, 0, np.nan], 0.0)
