@@ -46,7 +46,10 @@ if(TARGET sqgrasp_sim)
   list(APPEND _sqgrasp_binding_deps sqgrasp::sim)
 endif()
 
-pybind11_add_module(_sqgrasp ${_sqgrasp_binding_sources})
+# NO_EXTRAS: no link-time optimisation (it made the link of the static
+# libraries take minutes on two cores for no measured gain: the hot loops are
+# in the libraries, compiled without LTO) and no strip.
+pybind11_add_module(_sqgrasp NO_EXTRAS ${_sqgrasp_binding_sources})
 target_link_libraries(_sqgrasp PRIVATE ${_sqgrasp_binding_deps} Python3::NumPy)
 target_compile_options(_sqgrasp PRIVATE ${SQGRASP_WARNINGS})
 target_compile_definitions(_sqgrasp PRIVATE SQGRASP_VERSION="${PROJECT_VERSION}"
