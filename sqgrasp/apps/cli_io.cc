@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -114,6 +115,26 @@ std::string OneLine(std::string text) {
   std::replace(text.begin(), text.end(), '\n', ' ');
   while (!text.empty() && text.back() == ' ') text.pop_back();
   return text;
+}
+
+Shard ParseShard(const std::string& text, const std::string& option) {
+  const std::size_t slash = text.find('/');
+  auto is_number = [](const std::string& digits) {
+    return !digits.empty() && digits.size() <= 6 &&
+           digits.find_first_not_of("0123456789") == std::string::npos;
+  };
+  Shard shard{-1, 0};
+  if (slash != std::string::npos && is_number(text.substr(0, slash)) &&
+      is_number(text.substr(slash + 1))) {
+    shard.index = std::stoi(text.substr(0, slash));
+    shard.count = std::stoi(text.substr(slash + 1));
+  }
+  if (shard.count < 1 || shard.count > 100000 || shard.index < 0 || shard.index >= shard.count) {
+    throw UsageError(option + " '" + text +
+                     "' is not a shard I/N with 0 <= I < N <= 100000; pass e.g. 0/4 for the "
+                     "first of 4 shards (0/1: the whole job)");
+  }
+  return shard;
 }
 
 Eigen::Isometry3d ParsePose(const std::vector<double>& v, const std::string& option) {

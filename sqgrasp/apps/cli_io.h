@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/shard.h"
 #include "sqgrasp/fitting/fit.h"
 #include "sqgrasp/pipeline/plan_output.h"
 #include "sqgrasp/pipeline/planner.h"
@@ -50,6 +51,10 @@ const char* CliName(ResidualKind kind);
 /// @throws UsageError for a wrong count, non-finite values or a quaternion
 /// that is not unit.
 Eigen::Isometry3d ParsePose(const std::vector<double>& values, const std::string& option);
+
+/// A shard from "I/N" (decimal, 0 <= I < N <= 100000), given as `option`.
+/// @throws UsageError naming the option and the value otherwise.
+Shard ParseShard(const std::string& text, const std::string& option);
 
 /// A bundled robot or a robot YAML, given as `option`.
 /// @throws UsageError naming the option when it cannot be loaded.

@@ -701,6 +701,52 @@ TEST_F(CliTest, ReachBasePlacesTheArmWhereItReachesTheTasks) {
   ExpectUsageError({"reach", "base", "ur5.sqrm", "--tasks", "missing.json"}, "cannot be opened");
 }
 
+TEST_F(CliTest, ReachShardsMergeIntoTheMapOfOneBuild) {
+  const std::vector<std::string> build = {"reach", "build",        "--robot",
+                                          "ur5e",  "--resolution", "0.25"};
+  auto with = [&build](std::vector<std::string> more) {
+    more.insert(more.begin(), build.begin(), build.end());
+    return more;
+  };
+  ASSERT_EQ(Run(with({"-o", "whole.sqrm"})).exit_code, 0);
+  for (const char* shard : {"0/2", "1/2"}) {
+    const std::string part = std::string("part_") + shard[0] + ".map";
+    const CliRun run = Run(with({"--shard", shard, "-o", part}));
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_THAT(run.err, HasSubstr(std::string("shard ") + shard + " of the map"));
+  }
+  const CliRun merge = Run(
+      {"reach", "merge", "-o", "merged.sqrm", "--hdf5", "merged.h5", "part_1.map", "part_0.map"});
+  ASSERT_EQ(merge.exit_code, 0) << merge.err;
+  EXPECT_EQ(merge.out, "");
+  EXPECT_THAT(merge.err, HasSubstr("2 shards"));
+  EXPECT_EQ(ReadFile(dir_ / "merged.sqrm"), ReadFile(dir_ / "whole.sqrm"));
+  EXPECT_TRUE(fs::exists(dir_ / "merged.h5"));
+  // A shard is not a map, a map is not a shard; all shards of one build.
+  ExpectUsageError({"reach", "query", "part_0.map", "0.4", "0", "0.3", "0", "1", "0", "0"},
+                   "part_0.map: shard 0/2 of a map, not a whole map; merge all shards");
+  ExpectUsageError({"reach", "info", "part_1.map"}, "shard 1/2 of a map, not a whole map");
+  ExpectUsageError({"reach", "merge", "-o", "m.sqrm", "part_0.map"},
+                   "shard 1/2 is missing; pass all 2 shards.");
+  ExpectUsageError({"reach", "merge", "-o", "m.sqrm", "part_0.map", "part_1.map", "part_0.map"},
+                   "part_0.map and part_0.map are both shard 0/2");
+  ExpectUsageError({"reach", "merge", "-o", "m.sqrm", "whole.sqrm", "part_1.map"},
+                   "whole.sqrm: a whole map, not a shard of one");
+  ASSERT_EQ(Run({"reach", "build", "--robot", "ur5", "--resolution", "0.25", "--shard", "1/2", "-o",
+                 "ur5_1.map"})
+                .exit_code,
+            0);
+  ExpectUsageError({"reach", "merge", "-o", "m.sqrm", "part_0.map", "ur5_1.map"},
+                   "ur5_1.map and part_0.map are shards of different builds: robot ur5 and ur5e");
+  // Bad shards: nothing is built.
+  for (const std::string shard : {"0/0", "3/2", "-1/2", "a/b", "2/2", "1/"}) {
+    ExpectUsageError(with({"--shard=" + shard, "-o", "m.sqrm"}),
+                     "--shard '" + shard + "' is not a shard I/N with 0 <= I < N");
+  }
+  ExpectUsageError(with({"--shard", "0/2", "--hdf5", "m.h5", "-o", "m.sqrm"}),
+                   "--hdf5 is for whole maps");
+}
+
 TEST_F(CliTest, ReachRejectsBadInputWithoutWritingFiles) {
   ExpectUsageError({"reach", "build", "--robot", "kuka", "-o", "m.sqrm"},
                    "'kuka' is neither a bundled robot (ur5, ur5e, panda)");

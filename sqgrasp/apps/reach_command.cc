@@ -1,5 +1,6 @@
 // sqgrasp reach: reachability maps of a robot arm (thesis ch. 4, Reuleaux):
-// build, query, info, and base placement (inverse reachability).
+// build (whole or a shard), merge (shards into the map), query, info, and base
+// placement (inverse reachability).
 
 #include <unistd.h>
 
@@ -43,6 +44,8 @@ struct ReachArgs {
   std::string map;
   std::vector<double> pose;
   std::string output;
+  std::string shard;               // reach build: I/N; empty: the whole map
+  std::vector<std::string> parts;  // reach merge
 };
 
 int RunReachBuild(const ReachArgs& args) {
@@ -63,18 +66,25 @@ int RunReachBuild(const ReachArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  const Shard shard = args.shard.empty() ? Shard{} : ParseShard(args.shard, "--shard");
+  if (!shard.whole() && !args.hdf5.empty()) {
+    throw UsageError("--hdf5 is for whole maps, not --shard " + args.shard +
+                     "; pass --hdf5 to `sqgrasp reach merge` instead");
+  }
   CheckOutputPath(args.output);
   if (!args.hdf5.empty()) CheckOutputPath(args.hdf5);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const Stopwatch start;
   const ReachabilityMap map = ReachabilityMap::Build(
-      robot.MapArm(!args.no_self_collision), options, [&](std::size_t done, std::size_t total) {
+      robot.MapArm(!args.no_self_collision), options,
+      [&](std::size_t done, std::size_t total) {
         if (!terminal) return;
         const double seconds = start.ElapsedSeconds();
         const double eta = done > 0 ? seconds * (total - done) / done : 0.0;
         std::fprintf(stderr, "\rsqgrasp reach build: %5.1f %% of %zu spheres, ETA %.0f s   ",
                      100.0 * done / total, total, eta);
-      });
+      },
+      shard);
   const double build_s = start.ElapsedSeconds();
   if (terminal) std::fprintf(stderr, "\n");
   // The HDF5 copy first; if the map then fails, the copy goes too.
@@ -85,13 +95,35 @@ int RunReachBuild(const ReachArgs& args) {
     if (!args.hdf5.empty()) std::remove(args.hdf5.c_str());
     throw;
   }
+  const std::string shard_note =
+      shard.whole() ? "" : ", shard " + shard.Name() + " of the map for `sqgrasp reach merge`";
   std::fprintf(stderr,
                "sqgrasp reach build: %s, %zu spheres x %d poses in %.2f s, %zu reachable poses; "
-               "wrote %s (joint limits%s)\n",
-               map.robot().c_str(), map.num_voxels(), options.poses_per_sphere(), build_s,
-               map.num_reachable_poses(), args.output.c_str(),
+               "wrote %s%s (joint limits%s)\n",
+               map.robot().c_str(), shard.Size(map.num_voxels()), options.poses_per_sphere(),
+               build_s, map.num_reachable_poses(), args.output.c_str(), shard_note.c_str(),
                map.self_collision_checked() ? ", self-collision and floor checked"
                                             : " checked, collisions not");
+  return kExitSuccess;
+}
+
+int RunReachMerge(const ReachArgs& args) {
+  CheckOutputPath(args.output);
+  if (!args.hdf5.empty()) CheckOutputPath(args.hdf5);
+  std::vector<ReachabilityMap> parts;
+  for (const std::string& path : args.parts) parts.push_back(ReachabilityMap::LoadShard(path));
+  const ReachabilityMap map = ReachabilityMap::Merge(parts, args.parts);
+  if (!args.hdf5.empty()) WriteReuleauxHdf5(map, args.hdf5);
+  try {
+    WriteFileAtomically(args.output, map.Serialize());
+  } catch (...) {
+    if (!args.hdf5.empty()) std::remove(args.hdf5.c_str());
+    throw;
+  }
+  std::fprintf(stderr,
+               "sqgrasp reach merge: %s, %zu shards, %zu spheres, %zu reachable poses; wrote %s\n",
+               map.robot().c_str(), parts.size(), map.num_voxels(), map.num_reachable_poses(),
+               args.output.c_str());
   return kExitSuccess;
 }
 
@@ -273,7 +305,9 @@ int RunReachBase(const ReachArgs& args) {
 Command AddReachCommand(CLI::App& app) {
   auto args = std::make_shared<ReachArgs>();
   CLI::App* reach = app.add_subcommand(
-      "reach", "Reachability maps of a robot arm (thesis ch. 4.3, Reuleaux): build, query, info.");
+      "reach",
+      "Reachability maps of a robot arm (thesis ch. 4.3, Reuleaux): build, merge, query, info, "
+      "base.");
   reach->require_subcommand(1);
   CLI::App* build = reach->add_subcommand(
       "build",
@@ -307,6 +341,24 @@ Command AddReachCommand(CLI::App& app) {
       ->add_option("--hdf5", args->hdf5,
                    "Also write the map in Reuleaux's HDF5 layout (/Spheres/sphere_dataset, "
                    "/Poses/poses_dataset).")
+      ->type_name("MAP.h5");
+  build
+      ->add_option("--shard", args->shard,
+                   "Build only shard I of N: the voxels v with v % N == I (v = (k n + j) n + i), "
+                   "into a shard file (not a map: `reach merge` puts the N shards together, "
+                   "byte for byte the map one build writes; docs/robots.md).")
+      ->type_name("I/N");
+  CLI::App* merge = reach->add_subcommand(
+      "merge",
+      "Merge the shards of one `reach build --shard I/N` (all N, any order) into the map: "
+      "the same bytes as one `reach build` with the same options.");
+  merge->add_option("PART", args->parts, "The shard files, one per shard.")
+      ->required()
+      ->type_name("PART ...");
+  merge->add_option("-o,--output", args->output, "Where to write the map (sqgrasp format).")
+      ->required()
+      ->type_name("MAP");
+  merge->add_option("--hdf5", args->hdf5, "Also write the map in Reuleaux's HDF5 layout.")
       ->type_name("MAP.h5");
   CLI::App* query = reach->add_subcommand(
       "query",
@@ -351,8 +403,9 @@ Command AddReachCommand(CLI::App& app) {
                                          "histogram, as JSON.");
   info->add_option("MAP", args->map, "A map from `sqgrasp reach build`.")->required();
   info->add_option("-o,--output", args->output, "Write the JSON to FILE instead of stdout.");
-  return {reach, [args, build, query, info, base] {
+  return {reach, [args, build, merge, query, info, base] {
             if (build->parsed()) return RunReachBuild(*args);
+            if (merge->parsed()) return RunReachMerge(*args);
             if (query->parsed()) return RunReachQuery(*args);
             if (info->parsed()) return RunReachInfo(*args);
             if (base->parsed()) return RunReachBase(*args);

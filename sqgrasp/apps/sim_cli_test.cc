@@ -192,4 +192,86 @@ TEST_F(SimCliTest, BadInputIsAUsageError) {
   }
 }
 
+// `doc` without what is measured, not simulated: planning and wall times.
+Json WithoutTimes(Json doc) {
+  doc.erase("wall_time_s");
+  doc.erase("planning_ms");
+  for (Json& round : doc.at("rounds")) {
+    round.erase("planning_ms_no_grasp");
+    for (Json& attempt : round.at("attempts")) attempt.erase("planning_ms");
+  }
+  return doc;
+}
+
+TEST_F(SimCliTest, ShardsMergeIntoTheWholeRun) {
+  const std::string run =
+      "--rounds 3 --objects primitives --planner baseline --objects-per-round 3 "
+      "--seed 4";
+  ASSERT_EQ(Run(run + " -o whole.json").exit_code, 0);
+  for (const char* shard : {"0/2", "1/2"}) {
+    const SimRun part =
+        Run(run + " --shard " + shard + " -o shard_" + std::string(1, shard[0]) + ".json");
+    ASSERT_EQ(part.exit_code, 0) << part.err;
+    EXPECT_THAT(part.err, HasSubstr(std::string("rounds (shard ") + shard + ")"));
+  }
+  const Json shard0 = Json::parse(ReadFile(dir_ / "shard_0.json"));
+  EXPECT_EQ(shard0.at("shard").at("index"), 0);
+  EXPECT_EQ(shard0.at("shard").at("count"), 2);
+  ASSERT_EQ(shard0.at("rounds").size(), 2u);  // rounds 0 and 2
+  EXPECT_EQ(shard0["rounds"][1].at("round"), 2);
+  const Json whole = Json::parse(ReadFile(dir_ / "whole.json"));
+  EXPECT_FALSE(whole.contains("shard"));
+
+  const SimRun merge = Run("merge -o merged.json --plot merged.png shard_1.json shard_0.json");
+  ASSERT_EQ(merge.exit_code, 0) << merge.err;
+  EXPECT_EQ(merge.out, "");
+  EXPECT_THAT(merge.err, HasSubstr("3 rounds (merged from 2 shards): GSR"));
+  const Json merged = Json::parse(ReadFile(dir_ / "merged.json"));
+  CheckResults(merged, 3);
+  EXPECT_EQ(WithoutTimes(merged), WithoutTimes(whole));
+  EXPECT_DOUBLE_EQ(
+      merged.at("wall_time_s").get<double>(),
+      shard0.at("wall_time_s").get<double>() +
+          Json::parse(ReadFile(dir_ / "shard_1.json")).at("wall_time_s").get<double>());
+  EXPECT_TRUE(fs::exists(dir_ / "merged.png"));
+  // Without -o the document goes to stdout.
+  const SimRun to_stdout = Run("merge shard_0.json shard_1.json");
+  ASSERT_EQ(to_stdout.exit_code, 0) << to_stdout.err;
+  EXPECT_EQ(Json::parse(to_stdout.out), merged);
+
+  // Shards that are not all of one run.
+  Json other = Json::parse(ReadFile(dir_ / "shard_1.json"));
+  other["seed"] = 5;
+  std::ofstream(dir_ / "other.json") << other.dump(2);
+  for (const auto& [args, problem] : std::vector<std::pair<std::string, std::string>>{
+           {"shard_0.json", "shard 1/2 is missing; pass the results of all 2 shards"},
+           {"shard_0.json shard_1.json shard_0.json", "are both shard 0/2"},
+           {"shard_0.json other.json", "are of different runs: their seed is 5 and 4"},
+           {"whole.json", "the results of a whole run, not of a shard"},
+           {"shard_0.json missing.json", "'missing.json' cannot be opened"},
+           {"", "SHARD_RESULTS is required"}}) {
+    const SimRun bad = Run("merge -o r.json " + args);
+    EXPECT_EQ(bad.exit_code, 2) << args << ": " << bad.err;
+    EXPECT_THAT(bad.err, HasSubstr(problem)) << args;
+    EXPECT_FALSE(fs::exists(dir_ / "r.json")) << args;
+  }
+}
+
+TEST_F(SimCliTest, BadShardsAreAUsageError) {
+  for (const std::string shard : {"0/0", "3/2", "-1/2", "a/b", "1", "1/2/3", "2/2", " 1/2"}) {
+    const SimRun run = Run("--rounds 2 --objects primitives --shard='" + shard + "' -o r.json");
+    EXPECT_EQ(run.exit_code, 2) << shard << ": " << run.err;
+    EXPECT_THAT(run.err, HasSubstr("--shard '" + shard + "' is not a shard I/N with 0 <= I < N"))
+        << shard;
+    EXPECT_FALSE(fs::exists(dir_ / "r.json")) << shard;
+  }
+  const SimRun empty = Run("--rounds 3 --objects primitives --shard 3/4 -o r.json");
+  EXPECT_EQ(empty.exit_code, 2) << empty.err;
+  EXPECT_THAT(empty.err, HasSubstr("shard 3/4: 4 shards for 3 rounds leave some without a round"));
+  EXPECT_FALSE(fs::exists(dir_ / "r.json"));
+  // Both help texts tell of sweeps.
+  EXPECT_THAT(Run("--help").out, HasSubstr("--shard I/N"));
+  EXPECT_THAT(Run("merge --help").out, HasSubstr("byte for byte"));
+}
+
 }  // namespace

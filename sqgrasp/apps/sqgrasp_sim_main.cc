@@ -1,7 +1,9 @@
 // sqgrasp-sim: the simulated clutter-removal benchmark (VGN/GIGA protocol,
 // DESIGN.md §7; docs/sim.md). Runs rounds of `packed` or `pile` scenes in
 // MuJoCo, one noisy depth view per attempt, a planner per view, and reports
-// GSR and DR with 95 % intervals.
+// GSR and DR with 95 % intervals. `--shard I/N` runs a slice of the rounds
+// and `sqgrasp-sim merge` puts the slices' RESULTS.json together (docs/sim.md,
+// "Sweeps on a cluster").
 
 #include <unistd.h>
 
@@ -10,8 +12,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sqgrasp/apps/cli_io.h"
@@ -39,6 +44,13 @@ struct SimArgs {
   int solver_iterations = 50;
   bool push_through = false;
   double max_object_width = 0.0;
+  std::string shard;  // I/N; empty: the whole run
+};
+
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string output;
+  std::string plot;
 };
 
 // Success per object type as a PNG bar chart (gnuplot); a missing gnuplot
@@ -104,6 +116,7 @@ sim::ClutterOptions ClutterOptionsFrom(const SimArgs& args) {
   options.physics.solver_iterations = args.solver_iterations;
   options.physics.stop_approach_at_contact = !args.push_through;
   options.views_dir = args.views_dir;
+  if (!args.shard.empty()) options.shard = ParseShard(args.shard, "--shard");
   options.Validate();
   return options;
 }
@@ -167,6 +180,28 @@ sim::SimPlanner MakePlanner(const SimArgs& args, std::string* name,
                    "' is unknown, use sqgrasp or baseline (or --planner-cmd)");
 }
 
+// The --plot of a run (or of a merged one).
+void WriteRunPlot(const std::vector<sim::RoundRecord>& rounds, const std::string& scenario,
+                  const std::string& planner, const std::string& path) {
+  WritePlot(sim::SuccessPerObjectType(rounds),
+            "sqgrasp-sim " + scenario + ", " + planner + ": success per object (" +
+                std::to_string(sim::Summarize(rounds).attempts) + " attempts)",
+            path);
+}
+
+// The one-line summary on stderr; `what` follows the round count.
+void PrintSummary(const std::vector<sim::RoundRecord>& rounds, const std::string& scenario,
+                  const std::string& planner, const std::string& what, double wall_s) {
+  const sim::ClutterSummary summary = sim::Summarize(rounds);
+  std::fprintf(stderr,
+               "sqgrasp-sim: %s, %s planner, %d rounds%s: GSR %.1f %% [%.1f, %.1f], DR %.1f %% "
+               "[%.1f, %.1f] (%d of %d attempts, %d of %d objects) in %.0f s\n",
+               scenario.c_str(), planner.c_str(), summary.rounds, what.c_str(), 100 * summary.gsr,
+               100 * summary.gsr_ci95[0], 100 * summary.gsr_ci95[1], 100 * summary.dr,
+               100 * summary.dr_ci95[0], 100 * summary.dr_ci95[1], summary.successes,
+               summary.attempts, summary.removed, summary.placed, wall_s);
+}
+
 int Run(const SimArgs& args) {
   const sim::ClutterOptions options = ClutterOptionsFrom(args);
   CheckRunArgs(args);
@@ -194,25 +229,80 @@ int Run(const SimArgs& args) {
   if (terminal) std::fprintf(stderr, "\n");
   const double wall_s = elapsed_s();
 
-  const sim::ClutterSummary summary = sim::Summarize(rounds);
-  if (!args.plot.empty()) {
-    WritePlot(sim::SuccessPerObjectType(rounds),
-              "sqgrasp-sim " + args.scenario + ", " + planner_name + ": success per object (" +
-                  std::to_string(summary.attempts) + " attempts)",
-              args.plot);
-  }
+  if (!args.plot.empty()) WriteRunPlot(rounds, args.scenario, planner_name, args.plot);
   EmitText(sim::ResultsJson(rounds, options, planner_name, object_set, wall_s), args.output);
-  std::fprintf(stderr,
-               "sqgrasp-sim: %s, %s planner, %d rounds: GSR %.1f %% [%.1f, %.1f], DR %.1f %% "
-               "[%.1f, %.1f] (%d of %d attempts, %d of %d objects) in %.0f s\n",
-               args.scenario.c_str(), planner_name.c_str(), summary.rounds, 100 * summary.gsr,
-               100 * summary.gsr_ci95[0], 100 * summary.gsr_ci95[1], 100 * summary.dr,
-               100 * summary.dr_ci95[0], 100 * summary.dr_ci95[1], summary.successes,
-               summary.attempts, summary.removed, summary.placed, wall_s);
+  PrintSummary(rounds, args.scenario, planner_name,
+               options.shard.whole() ? "" : " (shard " + options.shard.Name() + ")", wall_s);
   return kExitSuccess;
 }
 
+// sqgrasp-sim merge: the RESULTS.json of the whole run from its shards'.
+int RunMerge(const MergeArgs& args) {
+  if (!args.output.empty()) CheckOutputPath(args.output);
+  if (!args.plot.empty()) CheckOutputPath(args.plot);
+  std::vector<std::pair<std::string, std::string>> documents;
+  for (const std::string& path : args.shards) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw UsageError("shard results '" + path + "' cannot be opened, check the path");
+    std::ostringstream text;
+    text << in.rdbuf();
+    documents.emplace_back(path, text.str());
+  }
+  const sim::MergedRun run = sim::MergeShardResults(documents);
+  const std::string scenario = run.options.scenario == sim::Scenario::kPacked ? "packed" : "pile";
+  if (!args.plot.empty()) WriteRunPlot(run.rounds, scenario, run.planner, args.plot);
+  EmitText(sim::ResultsJson(run.rounds, run.options, run.planner, run.object_set, run.wall_time_s),
+           args.output);
+  PrintSummary(run.rounds, scenario, run.planner,
+               " (merged from " + std::to_string(args.shards.size()) + " shards)", run.wall_time_s);
+  return kExitSuccess;
+}
+
+// Runs `body` and maps its errors to exit codes.
+template <typename Body>
+int Guarded(const Body& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::cerr << "sqgrasp-sim: " << OneLine(e.what()) << std::endl;
+    return kExitUsage;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "sqgrasp-sim: " << OneLine(e.what()) << std::endl;
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "sqgrasp-sim: internal error: " << OneLine(e.what()) << std::endl;
+    return kExitInternalError;
+  }
+}
+
+int MergeMain(int argc, char** argv) {
+  CLI::App app{
+      "sqgrasp-sim merge: the RESULTS.json of a whole run from the RESULTS.json of its shards "
+      "(sqgrasp-sim --shard I/N, any order). The shards must be all N of one run (the same "
+      "options, planner, object set and seed). The result is the document the unsharded run "
+      "writes, byte for byte, but for wall_time_s: the sum of the shards'. Totals, intervals, "
+      "per-object tallies and planning times are recomputed from the rounds.",
+      "sqgrasp-sim merge"};
+  MergeArgs args;
+  app.add_option("SHARD_RESULTS", args.shards, "The shards' RESULTS.json, one per shard.")
+      ->required()
+      ->type_name("RESULTS.json ...");
+  app.add_option("-o,--output", args.output, "Write the merged RESULTS.json there, not stdout.");
+  app.add_option("--plot", args.plot, "Write a PNG of success per object type of the whole run.");
+  app.footer("Exit codes: 0 success, 2 bad input or usage, 1 internal error.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::cerr << "sqgrasp-sim merge: " << OneLine(e.what()) << ", run with --help for the options"
+              << std::endl;
+    return kExitUsage;
+  }
+  return Guarded([&] { return RunMerge(args); });
+}
+
 int Main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "merge") return MergeMain(argc - 1, argv + 1);
   CLI::App app{
       "sqgrasp-sim: the simulated clutter-removal benchmark (VGN/GIGA): rounds of packed or "
       "pile scenes in MuJoCo, one noisy depth view per attempt, a planner per view; reports "
@@ -250,7 +340,15 @@ int Main(int argc, char** argv) {
   app.add_flag("--push-through", args.push_through,
                "The approach pushes on until blocked instead of stopping at the first contact "
                "(VGN's rule, the default).");
-  app.footer("Exit codes: 0 success, 2 bad input or usage, 1 internal error.");
+  app.add_option("--shard", args.shard,
+                 "Run only shard I of N: the rounds r with r % N == I, each exactly as in the "
+                 "whole run. RESULTS.json then says which shard it is; `sqgrasp-sim merge` "
+                 "puts the N shards' together (docs/sim.md, \"Sweeps on a cluster\").")
+      ->type_name("I/N");
+  app.footer(
+      "Sweeps: sqgrasp-sim merge [-o RESULTS.json] SHARD_RESULTS... merges the results of "
+      "--shard runs (sqgrasp-sim merge --help).\n"
+      "Exit codes: 0 success, 2 bad input or usage, 1 internal error.");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -259,18 +357,7 @@ int Main(int argc, char** argv) {
               << std::endl;
     return kExitUsage;
   }
-  try {
-    return Run(args);
-  } catch (const UsageError& e) {
-    std::cerr << "sqgrasp-sim: " << OneLine(e.what()) << std::endl;
-    return kExitUsage;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "sqgrasp-sim: " << OneLine(e.what()) << std::endl;
-    return kExitUsage;
-  } catch (const std::exception& e) {
-    std::cerr << "sqgrasp-sim: internal error: " << OneLine(e.what()) << std::endl;
-    return kExitInternalError;
-  }
+  return Guarded([&] { return Run(args); });
 }
 
 }  // namespace

@@ -20,6 +20,9 @@ namespace sqgrasp {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'Q', 'G', 'R', 'M', 'A', 'P', '\0'};
+// A shard of a map (Build() with a shard): the same layout with the shard's
+// index and count after the version.
+constexpr char kShardMagic[8] = {'S', 'Q', 'G', 'R', 'S', 'H', 'D', '\0'};
 // Version 2: the joint count in the header (any arm, not only six joints).
 constexpr std::uint32_t kFormatVersion = 2;
 
@@ -108,11 +111,12 @@ struct MapHeader {
   int dof = 0;
   double grid_min_m = 0.0;
   bool self_collision_checked = false;
+  Shard shard;
   std::uint64_t num_voxels = 0;
   std::uint64_t num_poses = 0;
 };
 
-MapHeader ReadMapHeader(Reader* in, const CorruptMap& bad) {
+MapHeader ReadMapHeader(Reader* in, bool shard, const CorruptMap& bad) {
   in->GetString(sizeof(kMagic), "header");
   const auto version = in->Get<std::uint32_t>("header");
   if (version != kFormatVersion) {
@@ -120,6 +124,14 @@ MapHeader ReadMapHeader(Reader* in, const CorruptMap& bad) {
         std::to_string(kFormatVersion) + "; build the map again.");
   }
   MapHeader header;
+  if (shard) {
+    const auto index = in->Get<std::uint32_t>("header");
+    const auto count = in->Get<std::uint32_t>("header");
+    if (count < 2 || count > 100000 || index >= count) {
+      bad("corrupt header (shard " + std::to_string(index) + " of " + std::to_string(count) + ").");
+    }
+    header.shard = Shard{static_cast<int>(index), static_cast<int>(count)};
+  }
   const auto name_size = in->Get<std::uint32_t>("header");
   if (name_size > 256) bad("robot name of " + std::to_string(name_size) + " bytes; corrupt file.");
   header.robot = in->GetString(name_size, "header");
@@ -346,8 +358,9 @@ std::vector<std::size_t> ReachabilityMap::Histogram() const {
 }
 
 ReachabilityMap ReachabilityMap::Build(const Arm& arm, const ReachMapOptions& options,
-                                       const Progress& progress) {
+                                       const Progress& progress, const Shard& shard) {
   options.Validate();
+  shard.Validate("ReachabilityMap::Build()");
   if (arm.name.empty() || arm.name.size() > 256) {
     throw std::invalid_argument(
         "ReachabilityMap::Build(): the arm's name must have 1-256 "
@@ -363,6 +376,7 @@ ReachabilityMap ReachabilityMap::Build(const Arm& arm, const ReachMapOptions& op
   map.options_ = options;
   map.dof_ = arm.dof;
   map.self_collision_checked_ = arm.collision_checked;
+  map.shard_ = shard;
   map.n_ = CellsPerAxis(options);
   map.min_ = GridMin(options, map.n_);
   map.sphere_poses_ = SpherePoses(options);
@@ -381,6 +395,7 @@ ReachabilityMap ReachabilityMap::Build(const Arm& arm, const ReachMapOptions& op
   std::vector<std::vector<float>> joints(num_voxels);
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
+  const std::size_t shard_voxels = shard.Size(num_voxels);
   auto build_voxel = [&](std::size_t v, Eigen::VectorXd* q) {
     const int i = static_cast<int>(v % map.n_), j = static_cast<int>((v / map.n_) % map.n_),
               k = static_cast<int>(v / (static_cast<std::size_t>(map.n_) * map.n_));
@@ -397,14 +412,16 @@ ReachabilityMap ReachabilityMap::Build(const Arm& arm, const ReachMapOptions& op
       }
     }
     const std::size_t count = ++done;
-    if (progress && (count % 256 == 0 || count == num_voxels)) {
+    if (progress && (count % 256 == 0 || count == shard_voxels)) {
       std::lock_guard<std::mutex> lock(progress_mutex);
-      progress(count, num_voxels);
+      progress(count, shard_voxels);
     }
   };
-  ParallelFor(num_voxels, options.num_threads, 16, [&](std::size_t begin, std::size_t end) {
+  // The shard's voxels: shard.index + s·shard.count for s < shard_voxels.
+  const std::size_t stride = static_cast<std::size_t>(shard.count);
+  ParallelFor(shard_voxels, options.num_threads, 16, [&](std::size_t begin, std::size_t end) {
     Eigen::VectorXd q(arm.dof);
-    for (std::size_t v = begin; v != end; ++v) build_voxel(v, &q);
+    for (std::size_t s = begin; s != end; ++s) build_voxel(shard.index + s * stride, &q);
   });
   // Merge in voxel order: the same map whatever the scheduling.
   map.ri_.resize(num_voxels);
@@ -419,8 +436,12 @@ ReachabilityMap ReachabilityMap::Build(const Arm& arm, const ReachMapOptions& op
 }
 
 std::string ReachabilityMap::Serialize() const {
-  std::string out(kMagic, sizeof(kMagic));
+  std::string out(is_shard() ? kShardMagic : kMagic, sizeof(kMagic));
   Put(&out, kFormatVersion);
+  if (is_shard()) {
+    Put(&out, static_cast<std::uint32_t>(shard_.index));
+    Put(&out, static_cast<std::uint32_t>(shard_.count));
+  }
   Put(&out, static_cast<std::uint32_t>(robot_.size()));
   out += robot_;
   Put(&out, options_.resolution_m);
@@ -443,14 +464,44 @@ std::string ReachabilityMap::Serialize() const {
 }
 
 ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std::string& source) {
+  return ReadMap(bytes, source, false);
+}
+
+ReachabilityMap ReachabilityMap::DeserializeShard(const std::string& bytes,
+                                                  const std::string& source) {
+  return ReadMap(bytes, source, true);
+}
+
+ReachabilityMap ReachabilityMap::ReadMap(const std::string& bytes, const std::string& source,
+                                         bool shard) {
   const CorruptMap bad{source};
-  if (bytes.size() < sizeof(kMagic) + 4 + 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) {
-    bad("not an sqgrasp reachability map (no SQGRMAP header); build one with `sqgrasp reach "
-        "build`.");
+  const bool map_magic =
+      bytes.size() >= sizeof(kMagic) && std::memcmp(bytes.data(), kMagic, 8) == 0;
+  const bool shard_magic =
+      bytes.size() >= sizeof(kMagic) && std::memcmp(bytes.data(), kShardMagic, 8) == 0;
+  if (shard && map_magic) {
+    bad("a whole map, not a shard of one (SQGRMAP, not SQGRSHD); merge only the shards of "
+        "`sqgrasp reach build --shard I/N`.");
+  }
+  if (!shard && shard_magic) {
+    std::uint32_t index = 0, count = 0;
+    if (bytes.size() >= sizeof(kMagic) + 12) {
+      std::memcpy(&index, bytes.data() + sizeof(kMagic) + 4, 4);
+      std::memcpy(&count, bytes.data() + sizeof(kMagic) + 8, 4);
+    }
+    bad("shard " + std::to_string(index) + "/" + std::to_string(count) +
+        " of a map, not a whole map; merge all shards with `sqgrasp reach merge -o MAP "
+        "PART...` and use the merged map.");
+  }
+  if (bytes.size() < sizeof(kMagic) + 4 + 8 || !(shard ? shard_magic : map_magic)) {
+    bad(shard ? "not a shard of an sqgrasp reachability map (no SQGRSHD header); build shards "
+                "with `sqgrasp reach build --shard I/N`."
+              : "not an sqgrasp reachability map (no SQGRMAP header); build one with `sqgrasp "
+                "reach build`.");
   }
   const std::size_t body = bytes.size() - sizeof(std::uint64_t);
   Reader in(bytes, body, source);
-  const MapHeader header = ReadMapHeader(&in, bad);
+  const MapHeader header = ReadMapHeader(&in, shard, bad);
   std::uint64_t stored_checksum;
   std::memcpy(&stored_checksum, bytes.data() + body, sizeof(stored_checksum));
   if (Fnv1a(bytes.data(), body) != stored_checksum) {
@@ -463,6 +514,7 @@ ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std
   map.dof_ = header.dof;
   map.min_ = header.grid_min_m;
   map.self_collision_checked_ = header.self_collision_checked;
+  map.shard_ = header.shard;
   map.ri_ = in.GetArray<float>(header.num_voxels, "RI array");
   map.first_pose_ = in.GetArray<std::uint32_t>(header.num_voxels + 1, "pose offsets");
   map.pose_index_ = in.GetArray<std::uint16_t>(header.num_poses, "pose indices");
@@ -470,6 +522,13 @@ ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std
   if (in.position() != body) bad("trailing bytes after the arrays; corrupt file.");
   CheckMapArrays(map.ri_, map.first_pose_, map.pose_index_, map.joints_,
                  map.options_.poses_per_sphere(), header.num_poses, map.dof_, bad);
+  // A shard holds poses only in its own voxels, as Build() writes it.
+  for (std::size_t v = 0; v < map.ri_.size(); ++v) {
+    if (!map.shard_.Holds(v) && map.first_pose_[v + 1] != map.first_pose_[v]) {
+      bad("voxel " + std::to_string(v) + " is not in shard " + map.shard_.Name() +
+          " but has poses; corrupt file.");
+    }
+  }
   map.sphere_poses_ = SpherePoses(map.options_);
   for (const SpherePose& pose : map.sphere_poses_) {
     map.sphere_rotations_.push_back(
@@ -479,6 +538,14 @@ ReachabilityMap ReachabilityMap::Deserialize(const std::string& bytes, const std
 }
 
 ReachabilityMap ReachabilityMap::Load(const std::string& path) {
+  return Deserialize(ReadMapFile(path), path);
+}
+
+ReachabilityMap ReachabilityMap::LoadShard(const std::string& path) {
+  return DeserializeShard(ReadMapFile(path), path);
+}
+
+std::string ReachabilityMap::ReadMapFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw std::invalid_argument("reachability map " + path + ": cannot be opened; check the path.");
@@ -486,7 +553,93 @@ ReachabilityMap ReachabilityMap::Load(const std::string& path) {
   std::ostringstream bytes;
   bytes << in.rdbuf();
   if (in.bad()) throw std::invalid_argument("reachability map " + path + ": cannot be read.");
-  return Deserialize(bytes.str(), path);
+  return bytes.str();
+}
+
+ReachabilityMap ReachabilityMap::Merge(const std::vector<ReachabilityMap>& parts,
+                                       const std::vector<std::string>& names) {
+  if (!names.empty() && names.size() != parts.size()) {
+    throw std::invalid_argument("ReachabilityMap::Merge(): " + std::to_string(names.size()) +
+                                " names for " + std::to_string(parts.size()) + " parts.");
+  }
+  auto name = [&names](std::size_t k) {
+    return names.empty() ? "part " + std::to_string(k) : names[k];
+  };
+  auto fail = [](const std::string& problem) {
+    throw std::invalid_argument("ReachabilityMap::Merge(): " + problem);
+  };
+  if (parts.empty()) fail("no parts; pass every shard of the map.");
+  const ReachabilityMap& first = parts.front();
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const ReachabilityMap& part = parts[k];
+    if (!part.is_shard()) fail(name(k) + " is a whole map, not a shard; merge only shards.");
+    auto differs = [&](const std::string& what, const std::string& a, const std::string& b) {
+      fail(name(k) + " and " + name(0) + " are shards of different builds: " + what + " " + a +
+           " and " + b + "; merge the shards of one build.");
+    };
+    const ReachMapOptions &o = part.options_, &o0 = first.options_;
+    if (part.robot_ != first.robot_) differs("robot", part.robot_, first.robot_);
+    if (o.resolution_m != o0.resolution_m || o.radius_m != o0.radius_m) {
+      differs("resolution and radius",
+              FormatNumber(o.resolution_m) + " m, " + FormatNumber(o.radius_m) + " m",
+              FormatNumber(o0.resolution_m) + " m, " + FormatNumber(o0.radius_m) + " m");
+    }
+    if (o.azimuth_samples != o0.azimuth_samples || o.elevation_samples != o0.elevation_samples ||
+        o.roll_samples != o0.roll_samples) {
+      auto sampling = [](const ReachMapOptions& x) {
+        return std::to_string(x.azimuth_samples) + "x" + std::to_string(x.elevation_samples) + "x" +
+               std::to_string(x.roll_samples);
+      };
+      differs("poses per sphere (azimuths x elevations x rolls)", sampling(o), sampling(o0));
+    }
+    if (part.dof_ != first.dof_) {
+      differs("joints", std::to_string(part.dof_), std::to_string(first.dof_));
+    }
+    if (part.self_collision_checked_ != first.self_collision_checked_) {
+      differs("collision checks", part.self_collision_checked_ ? "on" : "off",
+              first.self_collision_checked_ ? "on" : "off");
+    }
+    if (part.shard_.count != first.shard_.count) {
+      differs("shard counts", std::to_string(part.shard_.count),
+              std::to_string(first.shard_.count));
+    }
+  }
+  const int count = first.shard_.count;
+  std::vector<const ReachabilityMap*> by_index(count, nullptr);
+  std::vector<std::size_t> part_of(count, 0);
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const int index = parts[k].shard_.index;
+    if (by_index[index] != nullptr) {
+      fail(name(part_of[index]) + " and " + name(k) + " are both shard " + parts[k].shard_.Name() +
+           "; pass each shard once.");
+    }
+    by_index[index] = &parts[k];
+    part_of[index] = k;
+  }
+  for (int i = 0; i < count; ++i) {
+    if (by_index[i] == nullptr) {
+      fail("shard " + Shard{i, count}.Name() + " is missing; pass all " + std::to_string(count) +
+           " shards.");
+    }
+  }
+  // Voxel by voxel from the shard that built it, in voxel order as Build().
+  ReachabilityMap map = first;
+  map.shard_ = Shard{};
+  const std::size_t num_voxels = first.ri_.size();
+  map.first_pose_.assign(num_voxels + 1, 0);
+  map.pose_index_.clear();
+  map.joints_.clear();
+  for (std::size_t v = 0; v < num_voxels; ++v) {
+    const ReachabilityMap& part = *by_index[v % count];
+    const std::uint32_t begin = part.first_pose_[v], end = part.first_pose_[v + 1];
+    map.ri_[v] = part.ri_[v];
+    map.first_pose_[v + 1] = map.first_pose_[v] + (end - begin);
+    map.pose_index_.insert(map.pose_index_.end(), part.pose_index_.begin() + begin,
+                           part.pose_index_.begin() + end);
+    map.joints_.insert(map.joints_.end(), part.joints_.begin() + std::size_t{begin} * map.dof_,
+                       part.joints_.begin() + std::size_t{end} * map.dof_);
+  }
+  return map;
 }
 
 }  // namespace sqgrasp

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/common/shard.h"
+
 namespace sqgrasp {
 
 /// How a reachability map is sampled (thesis ch. 4.3, Algorithm 1;
@@ -62,6 +64,12 @@ class ReachabilityMap {
   /// Whether the map's build checked self-collision (and the robot's floor,
   /// when it has one).
   bool self_collision_checked() const { return self_collision_checked_; }
+  /// The voxels this map was built for: {0, 1} for a whole map. A shard
+  /// (Build() with a shard) has the whole grid, but its other voxels hold
+  /// nothing; it is for saving and Merge(), not for queries.
+  const Shard& shard() const { return shard_; }
+  /// Whether this is a shard of a map, not a whole one.
+  bool is_shard() const { return !shard_.whole(); }
 
   /// Centre of voxel (i, j, k), base frame, metres.
   Eigen::Vector3d VoxelCenter(int i, int j, int k) const;
@@ -95,15 +103,25 @@ class ReachabilityMap {
 
   /// The map in sqgrasp's own binary format: magic, format version,
   /// header (robot, sampling, grid), the arrays, and an FNV-1a checksum.
+  /// A shard has its own magic (SQGRSHD) and its index and count after the
+  /// version, so that it cannot be read as a map.
   /// Write it with an atomic writer (the CLI does).
   std::string Serialize() const;
-  /// Reads bytes written by Serialize(); `source` names them in messages.
+  /// Reads bytes written by Serialize() for a whole map; `source` names
+  /// them in messages.
   /// @throws std::invalid_argument naming the source for a foreign,
-  /// truncated, corrupt or newer-version map.
+  /// truncated, corrupt or newer-version map, and for a shard (merge the
+  /// shards first).
   static ReachabilityMap Deserialize(const std::string& bytes, const std::string& source);
   /// Deserialize() of a file.
   /// @throws std::invalid_argument also for a missing or unreadable file.
   static ReachabilityMap Load(const std::string& path);
+  /// Reads bytes written by Serialize() for a shard.
+  /// @throws std::invalid_argument as Deserialize(), and for a whole map or
+  /// a shard with poses in voxels that are not its own.
+  static ReachabilityMap DeserializeShard(const std::string& bytes, const std::string& source);
+  /// DeserializeShard() of a file.
+  static ReachabilityMap LoadShard(const std::string& path);
 
   /// Progress of a build: voxels done, voxels in all.
   using Progress = std::function<void(std::size_t done, std::size_t total)>;
@@ -125,13 +143,29 @@ class ReachabilityMap {
   /// Thesis Algorithm 1: every pose of every sphere through arm.solve, RI =
   /// 100·R/N per voxel, the first solution of each reachable pose stored.
   /// Deterministic for given options and a deterministic solver, whatever
-  /// the thread count.
-  /// @throws std::invalid_argument for bad options or a bad arm description.
+  /// the thread count. With a `shard` other than {0, 1}, only the voxels v
+  /// (index (k·n + j)·n + i) with v % shard.count == shard.index are built
+  /// (progress counts those): Merge() of all shards is the whole map, byte
+  /// for byte.
+  /// @throws std::invalid_argument for bad options, a bad arm description
+  /// or a shard that does not exist.
   static ReachabilityMap Build(const Arm& arm, const ReachMapOptions& options,
-                               const Progress& progress = {});
+                               const Progress& progress = {}, const Shard& shard = {});
+  /// The whole map from all shards of one build, in any order: what Build()
+  /// without a shard makes. `names` (one per part, or none) name the parts
+  /// in messages.
+  /// @throws std::invalid_argument naming the part for a whole map, shards of
+  /// different builds (robot, sampling, joints, collision checks, shard
+  /// count), a shard given twice or a missing one.
+  static ReachabilityMap Merge(const std::vector<ReachabilityMap>& parts,
+                               const std::vector<std::string>& names = {});
 
  private:
   int VoxelIndex(const Eigen::Vector3d& p_B) const;  // −1 outside
+  // Deserialize() (shard false) and DeserializeShard() (shard true).
+  static ReachabilityMap ReadMap(const std::string& bytes, const std::string& source, bool shard);
+  // A map file's bytes.
+  static std::string ReadMapFile(const std::string& path);
 
   std::string robot_;
   ReachMapOptions options_;
@@ -139,6 +173,7 @@ class ReachabilityMap {
   int dof_ = 0;
   double min_ = 0.0;  // lower corner on every axis, metres
   bool self_collision_checked_ = false;
+  Shard shard_;
   std::vector<float> ri_;                  // per voxel
   std::vector<std::uint32_t> first_pose_;  // per voxel + 1: [first, next) in pose_index_
   std::vector<std::uint16_t> pose_index_;  // per reachable pose: index in SpherePoses()

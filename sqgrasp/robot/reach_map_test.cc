@@ -8,6 +8,8 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/robot/robot_model.h"
@@ -336,6 +338,129 @@ TEST(ReachabilityMap, DeserializeRefusesAnInconsistentHeaderOrJointAngles) {
                         std::to_string(map.num_reachable_poses() - 1) + " is not finite"));
   EXPECT_THAT(ErrorOf(Rewritten(bytes, last_angle, std::numeric_limits<float>::infinity())),
               HasSubstr("is not finite; corrupt file."));
+}
+
+// The error of `call`, or "" when it does not throw std::invalid_argument.
+template <typename Call>
+std::string ThrownBy(const Call& call) {
+  try {
+    call();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Shard i of 3 of the coarse UR5 map (joint limits only).
+ReachabilityMap CoarseUr5Shard(int index, int count = 3) {
+  return ReachabilityMap::Build(Ur5().MapArm(false), CoarseOptions(), {}, Shard{index, count});
+}
+
+TEST(ReachabilityMap, ShardsMergeIntoTheBytesOfOneBuild) {
+  const ReachabilityMap& whole = CoarseUr5Map();
+  std::vector<ReachabilityMap> parts;
+  std::size_t poses = 0;
+  for (const int index : {2, 0, 1}) {  // any order
+    std::size_t calls = 0, last_done = 0, last_total = 0;
+    const ReachabilityMap shard = ReachabilityMap::Build(
+        Ur5().MapArm(false), CoarseOptions(),
+        [&](std::size_t done, std::size_t total) {
+          ++calls;
+          last_done = done;
+          last_total = total;
+        },
+        Shard{index, 3});
+    EXPECT_TRUE(shard.is_shard());
+    EXPECT_EQ(shard.shard().index, index);
+    EXPECT_GE(calls, 1u);
+    EXPECT_EQ(last_total, index == 0 ? 334u : 333u);  // 1,000 voxels round-robin
+    EXPECT_EQ(last_done, last_total);
+    // Its own voxels are the whole map's; the others hold nothing.
+    for (std::size_t v = 0; v < whole.num_voxels(); v += 7) {
+      const int n = whole.cells_per_axis();
+      const Eigen::Vector3d c = whole.VoxelCenter(v % n, (v / n) % n, v / (n * n));
+      EXPECT_EQ(shard.Reachability(c), v % 3 == std::size_t(index) ? whole.Reachability(c) : 0.0)
+          << "voxel " << v;
+    }
+    poses += shard.num_reachable_poses();
+    // A shard file reads back as the same shard, byte for byte.
+    const std::string bytes = shard.Serialize();
+    EXPECT_EQ(bytes.substr(0, 8), std::string("SQGRSHD\0", 8));
+    parts.push_back(ReachabilityMap::DeserializeShard(bytes, "part.map"));
+    EXPECT_EQ(parts.back().Serialize(), bytes);
+  }
+  EXPECT_EQ(poses, whole.num_reachable_poses());
+  const ReachabilityMap merged = ReachabilityMap::Merge(parts);
+  EXPECT_FALSE(merged.is_shard());
+  EXPECT_EQ(merged.Serialize(), whole.Serialize());
+}
+
+TEST(ReachabilityMap, AShardIsNotAMapAndAMapIsNotAShard) {
+  const std::string shard = CoarseUr5Shard(1).Serialize();
+  EXPECT_THAT(ErrorOf(shard), HasSubstr("map.sqrm: shard 1/3 of a map, not a whole map; merge "
+                                        "all shards with `sqgrasp reach merge"));
+  const std::string whole = CoarseUr5Map().Serialize();
+  EXPECT_THAT(ThrownBy([&] { ReachabilityMap::DeserializeShard(whole, "map.sqrm"); }),
+              HasSubstr("map.sqrm: a whole map, not a shard of one"));
+  EXPECT_THAT(ThrownBy([&] { ReachabilityMap::DeserializeShard("junk", "x.map"); }),
+              HasSubstr("x.map: not a shard of an sqgrasp reachability map"));
+  // A shard with poses in a voxel of another shard (the checksum made right).
+  std::string foreign = shard;
+  const std::size_t count_at = 16;  // after the magic, version and index
+  foreign = Rewritten(foreign, count_at, std::uint32_t{4});
+  EXPECT_THAT(ThrownBy([&] { ReachabilityMap::DeserializeShard(foreign, "x.map"); }),
+              HasSubstr("is not in shard 1/4 but has poses; corrupt file."));
+  foreign = Rewritten(shard, count_at, std::uint32_t{1});
+  EXPECT_THAT(ThrownBy([&] { ReachabilityMap::DeserializeShard(foreign, "x.map"); }),
+              HasSubstr("corrupt header (shard 1 of 1)"));
+}
+
+TEST(ReachabilityMap, MergeRefusesMissingRepeatedAndForeignShards) {
+  const ReachabilityMap a = CoarseUr5Shard(0), b = CoarseUr5Shard(1), c = CoarseUr5Shard(2);
+  EXPECT_THAT(ThrownBy([&] { ReachabilityMap::Merge({}); }), HasSubstr("no parts"));
+  EXPECT_THAT(ThrownBy([&] {
+                ReachabilityMap::Merge({a, c}, {"a.map", "c.map"});
+              }),
+              HasSubstr("shard 1/3 is missing; pass all 3 shards."));
+  EXPECT_THAT(ThrownBy([&] {
+                ReachabilityMap::Merge({a, b, b}, {"a.map", "b.map", "b2.map"});
+              }),
+              HasSubstr("b.map and b2.map are both shard 1/3; pass each shard once."));
+  EXPECT_THAT(ThrownBy([&] {
+                ReachabilityMap::Merge({a, CoarseUr5Map()});
+              }),
+              HasSubstr("part 1 is a whole map, not a shard"));
+  EXPECT_THAT(ThrownBy([&] {
+                ReachabilityMap::Merge({a, CoarseUr5Shard(1, 2)});
+              }),
+              HasSubstr("are shards of different builds: shard counts 2 and 3"));
+  ReachMapOptions finer = CoarseOptions();
+  finer.resolution_m = 0.25;
+  const ReachabilityMap other = ReachabilityMap::Build(Ur5().MapArm(false), finer, {}, Shard{1, 3});
+  EXPECT_THAT(ThrownBy([&] {
+                ReachabilityMap::Merge({a, other, c});
+              }),
+              HasSubstr("part 1 and part 0 are shards of different builds: resolution and "
+                        "radius 0.25 m, 1 m and 0.2 m, 1 m"));
+  const ReachabilityMap checked =
+      ReachabilityMap::Build(Ur5().MapArm(true), CoarseOptions(), {}, Shard{1, 3});
+  EXPECT_THAT(ThrownBy([&] {
+                ReachabilityMap::Merge({a, checked, c});
+              }),
+              HasSubstr("collision checks on and off"));
+  EXPECT_THAT(ThrownBy([&] {
+                ReachabilityMap::Merge({a, b}, {"only one name"});
+              }),
+              HasSubstr("1 names for 2 parts"));
+}
+
+TEST(ReachabilityMap, BuildRefusesAShardThatDoesNotExist) {
+  for (const Shard shard : {Shard{0, 0}, Shard{3, 2}, Shard{-1, 2}, Shard{2, 2}}) {
+    EXPECT_THAT(
+        ThrownBy([&] { ReachabilityMap::Build(Ur5().MapArm(false), CoarseOptions(), {}, shard); }),
+        HasSubstr("ReachabilityMap::Build(): shard " + std::to_string(shard.index) + " of " +
+                  std::to_string(shard.count) + " does not exist"));
+  }
 }
 
 TEST(ReachMapOptions, ValidateNamesTheField) {

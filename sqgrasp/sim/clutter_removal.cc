@@ -159,6 +159,14 @@ void ClutterOptions::Validate() const {
   if (!(camera_elevation_rad > 0.1 && camera_elevation_rad <= 0.5 * kPi)) {
     fail("camera_elevation_rad", camera_elevation_rad, "use 0.1 to pi/2");
   }
+  shard.Validate("ClutterOptions");
+  if (shard.count > rounds) {
+    throw std::invalid_argument("ClutterOptions: shard " + shard.Name() + ": " +
+                                std::to_string(shard.count) + " shards for " +
+                                std::to_string(rounds) +
+                                " rounds leave some without a round; use at most as many shards "
+                                "as rounds.");
+  }
   physics.Validate();
   camera.Validate();
   noise.Validate();
@@ -205,8 +213,11 @@ std::vector<RoundRecord> RunClutterRemoval(const std::vector<ObjectType>& object
   }
   const DepthRenderer renderer;
   std::vector<RoundRecord> rounds;
+  const int shard_rounds = static_cast<int>(options.shard.Size(options.rounds));
   for (int r = 0; r < options.rounds; ++r) {
+    if (!options.shard.Holds(r)) continue;
     RoundRecord round;
+    round.index = r;
     round.seed = MixSeed(options.seed * 1000003ull + static_cast<std::uint64_t>(r));
     std::unique_ptr<SimWorld> world = SimWorld::Generate(
         options.scenario, object_set, options.objects_per_round, round.seed, options.physics);
@@ -285,7 +296,7 @@ std::vector<RoundRecord> RunClutterRemoval(const std::vector<ObjectType>& object
       }
     }
     rounds.push_back(std::move(round));
-    if (progress) progress(r + 1, options.rounds);
+    if (progress) progress(static_cast<int>(rounds.size()), shard_rounds);
   }
   return rounds;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/shard.h"
 #include "sqgrasp/sim/depth_renderer.h"
 #include "sqgrasp/sim/object_set.h"
 #include "sqgrasp/sim/physics.h"
@@ -67,7 +68,12 @@ struct ClutterOptions {
   double camera_elevation_rad = DegreesToRadians(60.0);  // GIGA's θ = π/6 from vertical
   /// Where views are written as PCD (+ camera pose JSON); empty: not kept.
   std::string views_dir;
-  /// @throws std::invalid_argument naming the first bad field.
+  /// The rounds this run plays: those r with r % shard.count == shard.index
+  /// (docs/sim.md, "Sweeps on a cluster"). Round r is the same whichever
+  /// shard plays it, so the shards of a run together are the whole run.
+  Shard shard;
+  /// @throws std::invalid_argument naming the first bad field (a shard that
+  /// does not exist, or more shards than rounds, is one).
   void Validate() const;
 };
 
@@ -81,6 +87,9 @@ struct AttemptRecord {
 
 /// One round.
 struct RoundRecord {
+  /// The round's index in the run (0 to rounds - 1); -1 (a record made by
+  /// hand): its position in the list ResultsJson() gets.
+  int index = -1;
   std::uint64_t seed = 0;
   std::vector<std::string> objects;  ///< the types placed (after settling)
   std::vector<double> scales;        ///< their scales (GIGA's 0.7–0.9 or 0.8–1.0)
@@ -112,8 +121,10 @@ ClutterSummary Summarize(const std::vector<RoundRecord>& rounds);
 /// [0, 1] for n = 0.
 void WilsonInterval(int k, int n, double out[2]);
 
-/// Runs the rounds; `progress(done, total)` after each round.
-/// Deterministic for options and a deterministic planner.
+/// Runs the rounds of options.shard (every round by default), in order;
+/// `progress(done, total)` after each round, `total` the shard's rounds.
+/// Deterministic for options and a deterministic planner: round r's seed is
+/// MixSeed(seed * 1000003 + r) whatever the shard.
 std::vector<RoundRecord> RunClutterRemoval(const std::vector<ObjectType>& object_set,
                                            const SimPlanner& planner, const ClutterOptions& options,
                                            const std::function<void(int, int)>& progress = {});

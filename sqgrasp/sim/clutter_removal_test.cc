@@ -4,6 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sqgrasp/sim/results.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -97,6 +102,80 @@ TEST(RunClutterRemoval, SmokeRunWithPrimitivesIsConsistentAndDeterministic) {
   }
 }
 
+// The rounds of `run` as documents, planning times zeroed: they are measured,
+// and differ from run to run; nothing else may.
+std::vector<RoundRecord> WithoutTimes(std::vector<RoundRecord> rounds) {
+  for (RoundRecord& round : rounds) {
+    round.planning_ms_no_grasp = 0.0;
+    for (AttemptRecord& a : round.attempts) a.planning_ms = 0.0;
+  }
+  return rounds;
+}
+
+TEST(RunClutterRemoval, TheShardsOfARunAreTheRunRecordForRecord) {
+  ClutterOptions options;
+  options.rounds = 3;
+  options.seed = 4;
+  options.objects_per_round = 3;
+  const std::vector<ObjectType> set = PrimitiveObjectSet();
+  const SimPlanner planner = BaselinePlanner();
+  const std::vector<RoundRecord> whole = WithoutTimes(RunClutterRemoval(set, planner, options));
+  ASSERT_EQ(whole.size(), 3u);
+  for (int r = 0; r < 3; ++r) EXPECT_EQ(whole[r].index, r);
+
+  ObjectSetInfo info;
+  info.dir = "primitives";
+  for (const ObjectType& type : set) info.types.push_back(type.name);
+  std::vector<std::pair<std::string, std::string>> documents;
+  std::vector<RoundRecord> played;
+  for (const int index : {1, 0}) {
+    ClutterOptions shard_options = options;
+    shard_options.shard = Shard{index, 2};
+    std::vector<std::pair<int, int>> progress;
+    const std::vector<RoundRecord> rounds =
+        WithoutTimes(RunClutterRemoval(set, planner, shard_options, [&](int done, int total) {
+          progress.push_back({done, total});
+        }));
+    // Shard 0 of 2 plays rounds 0 and 2, shard 1 round 1.
+    ASSERT_EQ(rounds.size(), index == 0 ? 2u : 1u);
+    EXPECT_EQ(progress.back(),
+              std::make_pair(static_cast<int>(rounds.size()), static_cast<int>(rounds.size())));
+    for (const RoundRecord& round : rounds) {
+      EXPECT_EQ(round.index % 2, index);
+      played.push_back(round);
+    }
+    documents.push_back({"shard" + std::to_string(index),
+                         ResultsJson(rounds, shard_options, "baseline", info, 1.25)});
+  }
+  // Record for record the whole run's, pose for pose to the last bit.
+  ASSERT_EQ(played.size(), 3u);
+  for (const RoundRecord& round : played) {
+    const RoundRecord& same = whole.at(round.index);
+    EXPECT_EQ(round.seed, same.seed);
+    EXPECT_EQ(round.objects, same.objects);
+    EXPECT_EQ(round.scales, same.scales);
+    EXPECT_EQ(round.removed, same.removed);
+    EXPECT_EQ(round.end_reason, same.end_reason);
+    ASSERT_EQ(round.attempts.size(), same.attempts.size());
+    for (std::size_t k = 0; k < round.attempts.size(); ++k) {
+      const AttemptRecord &a = round.attempts[k], &b = same.attempts[k];
+      EXPECT_TRUE(a.grasp.X_WG.matrix() == b.grasp.X_WG.matrix()) << round.index << "/" << k;
+      EXPECT_EQ(a.grasp.width_m, b.grasp.width_m);
+      EXPECT_EQ(a.grasp.score, b.grasp.score);
+      EXPECT_EQ(a.target, b.target);
+      EXPECT_EQ(a.outcome.result, b.outcome.result);
+      EXPECT_EQ(a.outcome.opening_m, b.outcome.opening_m);
+      EXPECT_EQ(a.outcome.approach_shortfall_m, b.outcome.approach_shortfall_m);
+    }
+  }
+  // The merge of the shards' documents writes the whole run's, byte for
+  // byte, with the wall times added up.
+  const MergedRun merged = MergeShardResults(documents);
+  EXPECT_EQ(merged.wall_time_s, 2.5);
+  EXPECT_EQ(ResultsJson(merged.rounds, merged.options, merged.planner, merged.object_set, 2.5),
+            ResultsJson(whole, options, "baseline", info, 2.5));
+}
+
 TEST(ClutterOptions, ValidateNamesTheField) {
   ClutterOptions options;
   options.rounds = 0;
@@ -106,6 +185,26 @@ TEST(ClutterOptions, ValidateNamesTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("rounds is 0"));
   }
+}
+
+TEST(ClutterOptions, ValidateRefusesAShardThatDoesNotExistOrHoldsNoRound) {
+  ClutterOptions options;
+  options.rounds = 3;
+  for (const auto& [shard, problem] : std::vector<std::pair<Shard, std::string>>{
+           {{0, 0}, "shard 0 of 0 does not exist"},
+           {{3, 2}, "shard 3 of 2 does not exist"},
+           {{-1, 2}, "shard -1 of 2 does not exist"},
+           {{3, 4}, "shard 3/4: 4 shards for 3 rounds leave some without a round"}}) {
+    options.shard = shard;
+    try {
+      options.Validate();
+      ADD_FAILURE() << problem;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(problem));
+    }
+  }
+  options.shard = Shard{2, 3};
+  EXPECT_NO_THROW(options.Validate());
 }
 
 }  // namespace

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sqgrasp::sim {
@@ -143,6 +145,146 @@ TEST(ResultsJson, WritesAnEmptyRunWithZeroPlanningTimes) {
   EXPECT_EQ(doc["object_set"]["types"], Json::array());
   EXPECT_EQ(doc["physics"]["approach"], "stop_at_contact");
   EXPECT_EQ(doc["rounds"], Json::array());
+}
+
+// Four rounds (TwoRounds() twice, indices 0-3, the second pair with other
+// seeds), and the documents of `count` shards of them.
+std::vector<RoundRecord> FourRounds() {
+  std::vector<RoundRecord> rounds = TwoRounds();
+  for (RoundRecord round : TwoRounds()) {
+    round.seed += 100;
+    rounds.push_back(round);
+  }
+  for (int r = 0; r < 4; ++r) rounds[r].index = r;
+  // A grasp pose whose quaternion does not give the matrix back bit for bit.
+  rounds[3].attempts[0].grasp.X_WG.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+  return rounds;
+}
+
+ClutterOptions FourRoundOptions() {
+  ClutterOptions options;
+  options.rounds = 4;
+  options.seed = 9;
+  return options;
+}
+
+using Documents = std::vector<std::pair<std::string, std::string>>;
+
+Documents ShardDocuments(int count, const ClutterOptions& options = FourRoundOptions(),
+                         const std::string& planner = "baseline") {
+  Documents documents;
+  for (int index = 0; index < count; ++index) {
+    ClutterOptions shard_options = options;
+    shard_options.shard = Shard{index, count};
+    std::vector<RoundRecord> rounds;
+    for (const RoundRecord& round : FourRounds()) {
+      if (round.index % count == index) rounds.push_back(round);
+    }
+    documents.push_back({"shard_" + std::to_string(index) + ".json",
+                         ResultsJson(rounds, shard_options, planner, Set(), 0.5 + index)});
+  }
+  return documents;
+}
+
+std::string MergeError(const Documents& documents) {
+  try {
+    MergeShardResults(documents);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ResultsJson, WritesTheRoundIndexAndMarksAShard) {
+  const Json whole =
+      Json::parse(ResultsJson(FourRounds(), FourRoundOptions(), "baseline", Set(), 1.0));
+  EXPECT_FALSE(whole.contains("shard"));
+  EXPECT_FALSE(whole["rounds"][0].contains("planning_ms_no_grasp"));
+  EXPECT_FALSE(whole["rounds"][0]["attempts"][0]["grasp"].contains("X_WG"));
+  const Json shard = Json::parse(ShardDocuments(2)[1].second);
+  EXPECT_EQ(shard["shard"]["index"], 1);
+  EXPECT_EQ(shard["shard"]["count"], 2);
+  EXPECT_EQ(shard["shard"]["options"]["rounds"], 4);
+  EXPECT_EQ(shard["rounds_run"], 2);
+  ASSERT_EQ(shard["rounds"].size(), 2u);
+  EXPECT_EQ(shard["rounds"][0]["round"], 1);
+  EXPECT_EQ(shard["rounds"][1]["round"], 3);
+  EXPECT_EQ(shard["rounds"][0]["planning_ms_no_grasp"], 4.0);
+  EXPECT_EQ(shard["rounds"][1]["attempts"][0]["grasp"]["X_WG"].size(), 3u);
+}
+
+TEST(MergeShardResults, WritesTheWholeRunsDocumentByteForByte) {
+  const std::string whole = ResultsJson(FourRounds(), FourRoundOptions(), "baseline", Set(), 0.0);
+  for (const int count : {2, 3, 4}) {
+    Documents documents = ShardDocuments(count);
+    std::reverse(documents.begin(), documents.end());  // any order
+    const MergedRun run = MergeShardResults(documents);
+    double wall_time_s = 0.0;
+    for (int i = 0; i < count; ++i) wall_time_s += 0.5 + i;
+    EXPECT_EQ(run.wall_time_s, wall_time_s);
+    EXPECT_TRUE(run.options.shard.whole());
+    EXPECT_EQ(ResultsJson(run.rounds, run.options, run.planner, run.object_set, 0.0), whole)
+        << count << " shards";
+  }
+  // Options that only a shard's document records come back too.
+  ClutterOptions options = FourRoundOptions();
+  options.objects_per_round = 3;
+  options.noise.sigma_at_1m_m = 0.001;
+  options.physics.palm_size_m.y() = 0.2;
+  options.physics.stop_approach_at_contact = false;
+  const MergedRun run = MergeShardResults(ShardDocuments(2, options));
+  EXPECT_EQ(run.options.objects_per_round, 3);
+  EXPECT_EQ(run.options.noise.sigma_at_1m_m, 0.001);
+  EXPECT_EQ(run.options.physics.palm_size_m.y(), 0.2);
+  EXPECT_FALSE(run.options.physics.stop_approach_at_contact);
+}
+
+TEST(MergeShardResults, RefusesShardsThatAreNotAllOfOneRun) {
+  const Documents two = ShardDocuments(2);
+  EXPECT_THAT(MergeError({}), testing::HasSubstr("none given"));
+  EXPECT_THAT(MergeError({two[0]}),
+              testing::HasSubstr("shard 1/2 is missing; pass the results of all 2 shards."));
+  EXPECT_THAT(MergeError({two[0], two[1], {"again.json", two[1].second}}),
+              testing::HasSubstr("'shard_1.json' and 'again.json' are both shard 1/2; pass each "
+                                 "shard once."));
+  EXPECT_THAT(MergeError({two[0], ShardDocuments(3)[1]}),
+              testing::HasSubstr("are of different runs: their shard count is 3 and 2"));
+  ClutterOptions other = FourRoundOptions();
+  other.seed = 10;
+  EXPECT_THAT(MergeError({two[0], ShardDocuments(2, other)[1]}),
+              testing::HasSubstr("'shard_1.json' and 'shard_0.json' are of different runs: "
+                                 "their seed is 10 and 9; merge the shards of one run."));
+  other = FourRoundOptions();
+  other.objects_per_round = 4;
+  EXPECT_THAT(MergeError({two[0], ShardDocuments(2, other)[1]}),
+              testing::HasSubstr("their option objects_per_round is 4 and 5"));
+  EXPECT_THAT(MergeError({two[0], ShardDocuments(2, FourRoundOptions(), "sqgrasp")[1]}),
+              testing::HasSubstr("their planner is \"sqgrasp\" and \"baseline\""));
+  // Not a shard's document, or not the shard's rounds.
+  const std::string whole = ResultsJson(FourRounds(), FourRoundOptions(), "baseline", Set(), 0.0);
+  EXPECT_THAT(MergeError({{"RESULTS.json", whole}}),
+              testing::HasSubstr("'RESULTS.json': the results of a whole run, not of a shard"));
+  EXPECT_THAT(MergeError({{"x.json", "{not json"}}), testing::HasSubstr("'x.json': not JSON"));
+  EXPECT_THAT(MergeError({{"x.json", R"({"schema": "sqgrasp/1"})"}}),
+              testing::HasSubstr("'x.json': not an sqgrasp-sim/1 results document"));
+  Json cut = Json::parse(two[1].second);
+  cut["rounds"].erase(cut["rounds"].begin());
+  EXPECT_THAT(MergeError({two[0], {"cut.json", cut.dump(2)}}),
+              testing::HasSubstr("'cut.json': 1 rounds, not the 2 rounds r % 2 == 1 of shard 1/2 "
+                                 "of 4; the file is incomplete or edited"));
+  Json moved = Json::parse(two[1].second);
+  moved["rounds"][1]["round"] = 2;
+  EXPECT_THAT(MergeError({two[0], {"moved.json", moved.dump(2)}}),
+              testing::HasSubstr("'moved.json': 2 rounds, not the 2 rounds r % 2 == 1"));
+  Json broken = Json::parse(two[1].second);
+  broken["rounds"][0]["attempts"][0].erase("outcome");
+  EXPECT_THAT(MergeError({two[0], {"broken.json", broken.dump(2)}}),
+              testing::HasSubstr("'broken.json': a round is unreadable"));
+  Json bad_index = Json::parse(two[1].second);
+  bad_index["shard"]["index"] = 2;
+  EXPECT_THAT(MergeError({two[0], {"bad.json", bad_index.dump(2)}}),
+              testing::HasSubstr("shard 2 of 2 does not exist"));
 }
 
 }  // namespace
