@@ -354,7 +354,7 @@ Command AddReachCommand(CLI::App& app) {
       "the same bytes as one `reach build` with the same options.");
   merge->add_option("PART", args->parts, "The shard files, one per shard.")
       ->required()
-      ->type_name("PART ...");
+      ->type_name("PART");
   merge->add_option("-o,--output", args->output, "Where to write the map (sqgrasp format).")
       ->required()
       ->type_name("MAP");

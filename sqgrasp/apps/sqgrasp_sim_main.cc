@@ -286,7 +286,7 @@ int MergeMain(int argc, char** argv) {
   MergeArgs args;
   app.add_option("SHARD_RESULTS", args.shards, "The shards' RESULTS.json, one per shard.")
       ->required()
-      ->type_name("RESULTS.json ...");
+      ->type_name("RESULTS.json");
   app.add_option("-o,--output", args.output, "Write the merged RESULTS.json there, not stdout.");
   app.add_option("--plot", args.plot, "Write a PNG of success per object type of the whole run.");
   app.footer("Exit codes: 0 success, 2 bad input or usage, 1 internal error.");

@@ -214,6 +214,21 @@ TEST(ResultsJson, WritesTheRoundIndexAndMarksAShard) {
   EXPECT_EQ(shard["rounds"][1]["attempts"][0]["grasp"]["X_WG"].size(), 3u);
 }
 
+TEST(ResultsJson, AWholeRunsRoundIndicesAreTheirPositionsAsBefore) {
+  // RunClutterRemoval() numbers a whole run's rounds 0, 1, ...: the document
+  // is the one that numbered them by position (records made by hand, -1).
+  std::vector<RoundRecord> by_position = FourRounds();
+  for (RoundRecord& round : by_position) round.index = -1;
+  EXPECT_EQ(ResultsJson(FourRounds(), FourRoundOptions(), "baseline", Set(), 1.0),
+            ResultsJson(by_position, FourRoundOptions(), "baseline", Set(), 1.0));
+  std::vector<RoundRecord> renumbered = FourRounds();
+  renumbered[0].index = 7;
+  EXPECT_EQ(Json::parse(ResultsJson(renumbered, FourRoundOptions(), "baseline", Set(), 1.0))
+                .at("rounds")[0]
+                .at("round"),
+            7);
+}
+
 TEST(MergeShardResults, WritesTheWholeRunsDocumentByteForByte) {
   const std::string whole = ResultsJson(FourRounds(), FourRoundOptions(), "baseline", Set(), 0.0);
   for (const int count : {2, 3, 4}) {
