@@ -24,7 +24,7 @@ endif()
 # grasp protocol), sharing sim/internal/; results.cc writes RESULTS.json.
 sqgrasp_module(sim
   SOURCES depth_renderer.cc object_set.cc mjcf.cc physics.cc scene_generation.cc hand.cc
-          clutter_removal.cc results.cc
+          clutter_removal.cc clutter_session.cc results.cc
   DEPS sqgrasp::geometry sqgrasp::perception Eigen3::Eigen
   PRIVATE_DEPS sqgrasp::pipeline embree TBB::tbb mujoco::mujoco
                ${SQGRASP_TINYXML_LIBRARY} ${SQGRASP_QHULL_LIBRARY} nlohmann_json::nlohmann_json)
@@ -35,6 +35,7 @@ target_include_directories(sqgrasp_sim PRIVATE ${SQGRASP_TINYXML_INCLUDE_DIR})
 # results test parses RESULTS.json.
 sqgrasp_test(sim_test
   SOURCES depth_renderer_test.cc object_set_test.cc physics_test.cc clutter_removal_test.cc
+          clutter_session_test.cc
           planner_on_views_test.cc results_test.cc
   DEPS sqgrasp::sim sqgrasp::pipeline sqgrasp::perception sqgrasp::geometry TBB::tbb
        nlohmann_json::nlohmann_json)

@@ -8,28 +8,18 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <random>
-#include <sstream>
 #include <stdexcept>
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/format.h"
-#include "sqgrasp/common/hash.h"
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
+#include "sqgrasp/sim/clutter_session.h"
+#include "sqgrasp/sim/internal/pose_words.h"
 
 namespace sqgrasp::sim {
 namespace {
-
-std::string PoseWords(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.linear());
-  std::ostringstream out;
-  out.precision(9);
-  out << X.translation().x() << ' ' << X.translation().y() << ' ' << X.translation().z() << ' '
-      << q.w() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z();
-  return out.str();
-}
 
 void ReplaceAll(std::string* text, const std::string& from, const std::string& to) {
   for (std::size_t at = text->find(from); at != std::string::npos;
@@ -101,7 +91,7 @@ SimPlanner ExternalPlanner(const std::string& command, const std::string& work_d
     std::filesystem::remove(out);
     std::string line = command;
     ReplaceAll(&line, "{pcd}", pcd);
-    ReplaceAll(&line, "{camera_pose}", PoseWords(view.X_WC));
+    ReplaceAll(&line, "{camera_pose}", internal::PoseWords(view.X_WC));
     ReplaceAll(&line, "{out_json}", out);
     const int status = std::system(line.c_str());
     if (status != 0) {
@@ -203,88 +193,22 @@ std::vector<RoundRecord> RunClutterRemoval(const std::vector<ObjectType>& object
   if (object_set.empty()) {
     throw std::invalid_argument("RunClutterRemoval(): the object set is empty.");
   }
-  const DepthRenderer renderer;
+  ClutterSession session(object_set, options);
   std::vector<RoundRecord> rounds;
   for (int r = 0; r < options.rounds; ++r) {
-    RoundRecord round;
-    round.seed = MixSeed(options.seed * 1000003ull + static_cast<std::uint64_t>(r));
-    std::unique_ptr<SimWorld> world = SimWorld::Generate(
-        options.scenario, object_set, options.objects_per_round, round.seed, options.physics);
-    for (const int i : world->RemainingObjects()) {
-      round.objects.push_back(world->object(i).name);
-      round.scales.push_back(world->object(i).scale);
-    }
-    std::mt19937_64 view_rng(MixSeed(round.seed));
-    int consecutive_failures = 0;
-    for (int view_index = 0;; ++view_index) {
-      const std::vector<int> remaining = world->RemainingObjects();
-      if (remaining.empty()) {
-        round.end_reason = "cleared";
-        break;
-      }
-      if (static_cast<int>(round.attempts.size()) >= options.max_attempts_per_round) {
-        round.end_reason = "attempt_limit";
-        break;
-      }
-      // The view: a random azimuth on GIGA's viewing circle.
-      const double azimuth = std::uniform_real_distribution<double>(0.0, 2.0 * kPi)(view_rng);
-      const Eigen::Isometry3d X_WC =
-          LookAtCamera(Eigen::Vector3d(0.0, 0.0, 0.05), options.camera_distance_m,
-                       options.camera_elevation_rad, azimuth);
-      std::vector<std::pair<const TriangleMesh*, Eigen::Isometry3d>> meshes;
-      for (const int i : remaining)
-        meshes.push_back({&world->object(i).visual, world->ObjectPose(i)});
-      const DepthView view = renderer.Render(meshes, X_WC, options.camera, options.noise,
-                                             MixSeed(round.seed + view_index));
-      PlannerInput input{&view, ""};
-      if (!options.views_dir.empty()) {
-        const std::string stem = options.views_dir + "/round_" + std::to_string(r) + "_view_" +
-                                 std::to_string(view_index);
-        input.pcd_path = stem + ".pcd";
-        WriteViewPcd(view, input.pcd_path);
-        std::ofstream(stem + ".json") << "{\"camera_pose\": \"" << PoseWords(X_WC) << "\"}\n";
-      }
+    session.Start(r);
+    while (!session.done()) {
+      const PlannerInput input{&session.Observe(), session.view_pcd_path()};
       const Stopwatch stopwatch;
       const std::vector<GraspProposal> proposals = planner(input);
       const double planning_ms = stopwatch.ElapsedMs();
       if (proposals.empty()) {
-        round.end_reason = "no_grasp";
-        round.planning_ms_no_grasp = planning_ms;
-        break;
-      }
-      AttemptRecord attempt;
-      attempt.grasp = proposals.front();
-      attempt.planning_ms = planning_ms;
-      // The object aimed at: the one nearest the TCP.
-      double nearest = 1e9;
-      for (const int i : remaining) {
-        const double d =
-            (world->ObjectPose(i).translation() - attempt.grasp.X_WG.translation()).norm();
-        if (d < nearest) {
-          nearest = d;
-          attempt.target = world->object(i).name;
-        }
-      }
-      try {
-        attempt.outcome = world->ExecuteGrasp(attempt.grasp.X_WG);
-      } catch (const std::runtime_error&) {
-        // MuJoCo went unstable: the attempt says nothing of the grasp, and
-        // the round cannot go on.
-        round.end_reason = "simulation_unstable";
-        break;
-      }
-      if (attempt.outcome.object >= 0) attempt.target = world->object(attempt.outcome.object).name;
-      const bool success = attempt.outcome.result == GraspResult::kSuccess;
-      round.removed += success;
-      round.attempts.push_back(attempt);
-      consecutive_failures = success ? 0 : consecutive_failures + 1;
-      world->Settle();
-      if (consecutive_failures >= options.max_consecutive_failures) {
-        round.end_reason = "consecutive_failures";
-        break;
+        session.NoGrasp(planning_ms);
+      } else {
+        session.Execute(proposals.front(), planning_ms);
       }
     }
-    rounds.push_back(std::move(round));
+    rounds.push_back(session.record());
     if (progress) progress(r + 1, options.rounds);
   }
   return rounds;

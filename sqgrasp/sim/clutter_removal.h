@@ -19,6 +19,10 @@ struct GraspProposal {
   Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
   double width_m = 0.0;
   double score = 0.0;
+  /// The hand opens to width_m plus a margin before the approach
+  /// (SimWorld::ExecuteGrasp's pre-shape) instead of fully (the protocol's
+  /// rule, which the built-in planners keep).
+  bool pre_shape = false;
 };
 
 /// What a planner sees: the view, and the PCD it was written to (empty when
@@ -112,8 +116,11 @@ ClutterSummary Summarize(const std::vector<RoundRecord>& rounds);
 /// [0, 1] for n = 0.
 void WilsonInterval(int k, int n, double out[2]);
 
-/// Runs the rounds; `progress(done, total)` after each round.
-/// Deterministic for options and a deterministic planner.
+/// Runs the rounds 0 … options.rounds − 1, each a ClutterSession round
+/// (clutter_session.h: round r seeded RoundSeed(options.seed, r)) with one
+/// view and one planner call per attempt, the planner's first proposal
+/// executed; `progress(done, total)` after each round. Deterministic for
+/// options and a deterministic planner.
 std::vector<RoundRecord> RunClutterRemoval(const std::vector<ObjectType>& object_set,
                                            const SimPlanner& planner, const ClutterOptions& options,
                                            const std::function<void(int, int)>& progress = {});

@@ -183,7 +183,8 @@ bool SimWorld::Impl::Held(int* object) const {
   return contacts.object >= 0 && Opening() > kHeldOpeningShare * options.max_opening_m;
 }
 
-GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregrasp_m) {
+GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregrasp_m,
+                                    double pre_shape_width_m) {
   if (!IsRigidTransform(X_WG)) {
     throw std::invalid_argument("SimWorld::ExecuteGrasp(): X_WG is not a finite rigid transform.");
   }
@@ -191,7 +192,15 @@ GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregra
     throw std::invalid_argument("SimWorld::ExecuteGrasp(): pregrasp_m is " +
                                 std::to_string(pregrasp_m) + "; it must be >= 0.");
   }
+  if (!std::isfinite(pre_shape_width_m) || pre_shape_width_m < 0.0) {
+    throw std::invalid_argument("SimWorld::ExecuteGrasp(): pre_shape_width_m is " +
+                                std::to_string(pre_shape_width_m) +
+                                "; it must be >= 0 (0: open fully).");
+  }
   Impl& w = *impl_;
+  const double opening_m = pre_shape_width_m > 0.0 ? std::min(w.options.max_opening_m,
+                                                              pre_shape_width_m + kPreShapeMargin_m)
+                                                   : w.options.max_opening_m;
   const GraspMoves moves = PlanMoves(X_WG, pregrasp_m);
 
   // Every attempt ends alike: the opening noted, the hand parked, the rest settled.
@@ -207,8 +216,9 @@ GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregra
     return outcome;
   };
 
-  // Open at the pre-grasp; abort when anything touches the hand there.
-  w.SetFingers(w.options.max_opening_m);
+  // Open (or pre-shaped) at the pre-grasp; abort when anything touches the
+  // hand there.
+  w.SetFingers(opening_m);
   w.PlaceHand(moves.X_WP);
   mj_forward(w.model, w.data);
   const Impl::HandContacts at_pregrasp = w.CurrentHandContacts();

@@ -92,7 +92,7 @@ struct GraspOutcome {
   GraspResult result = GraspResult::kMissed;
   int object = -1;  ///< the held object's index (success) or the one touched
   /// Pad distance at the end: after the lift (kSuccess, kSlipped), after
-  /// closing (kMissed), fully open (kCollisionAtPregrasp). Metres.
+  /// closing (kMissed), fully open or pre-shaped (kCollisionAtPregrasp). Metres.
   double opening_m = 0.0;
   /// How far short of X_WG's position the approach ended (at the first
   /// contact, or blocked), metres; 0 when it got there or was aborted at the
@@ -173,9 +173,17 @@ class SimWorld {
   /// the lift: kSuccess, and the object is removed; otherwise kSlipped. The
   /// hand is then parked out of the scene and the other objects settle (at
   /// most 1 s; objects pushed out of the workspace are removed).
-  /// @throws std::invalid_argument unless X_WG is a finite rigid transform
-  /// and pregrasp_m >= 0.
-  GraspOutcome ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregrasp_m = 0.05);
+  ///
+  /// `pre_shape_width_m` > 0 pre-shapes the hand: it opens to
+  /// min(max_opening_m, pre_shape_width_m + kPreShapeMargin_m) instead of
+  /// fully, at the pre-grasp and through the approach (a planner that knows
+  /// the object's width keeps the fingers off its neighbours); 0 opens fully.
+  /// @throws std::invalid_argument unless X_WG is a finite rigid transform,
+  /// pregrasp_m >= 0 and pre_shape_width_m is finite and >= 0.
+  GraspOutcome ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregrasp_m = 0.05,
+                            double pre_shape_width_m = 0.0);
+  /// What a pre-shaped hand opens beyond the width asked for (5 mm a side), m.
+  static constexpr double kPreShapeMargin_m = 0.01;
 
   /// Simulated seconds so far.
   double time_s() const;

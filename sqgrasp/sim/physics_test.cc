@@ -142,6 +142,40 @@ TEST(SimWorld, ApproachStopsAtTheFirstContactOrPushesUntilBlocked) {
   EXPECT_GT(pushing->ObjectPose(0).translation().x() - start.x(), 0.02);
 }
 
+TEST(SimWorld, PreShapedHandPassesBetweenNeighbours) {
+  // A 4 cm box 3 mm from a neighbour on the closing side (+y), grasped from
+  // above at half height. Fully open, the finger (pads at ±4 cm, 12 mm thick)
+  // lands on the neighbour's top and the approach stops there, 4 cm short;
+  // pre-shaped to the box's width (opening 5 cm) the fingers pass between the
+  // two boxes and the grasp holds. A pre-shape wider than the hand opens fully.
+  const ObjectType box = MakeBox({0.04, 0.04, 0.08}, 0.15);
+  const std::vector<Eigen::Isometry3d> X_WO = {Translation(0, 0, 0.04),
+                                               Translation(0, 0.063, 0.04)};
+  const Eigen::Isometry3d grasp = TopDownGrasp({0, 0, 0.05});
+  auto open = SimWorld::Create({box, box}, X_WO, PhysicsOptions{});
+  const GraspOutcome fully_open = open->ExecuteGrasp(grasp);
+  ASSERT_NE(fully_open.result, GraspResult::kCollisionAtPregrasp);
+  EXPECT_NEAR(fully_open.approach_shortfall_m, 0.04, 0.004);
+  EXPECT_NE(fully_open.result, GraspResult::kSuccess);
+  auto too_wide = SimWorld::Create({box, box}, X_WO, PhysicsOptions{});
+  const GraspOutcome clamped = too_wide->ExecuteGrasp(grasp, 0.05, 0.2);
+  EXPECT_EQ(clamped.result, fully_open.result);
+  EXPECT_DOUBLE_EQ(clamped.approach_shortfall_m, fully_open.approach_shortfall_m);
+  auto shaped = SimWorld::Create({box, box}, X_WO, PhysicsOptions{});
+  const GraspOutcome pre_shaped = shaped->ExecuteGrasp(grasp, 0.05, 0.04);
+  EXPECT_EQ(pre_shaped.result, GraspResult::kSuccess) << GraspResultName(pre_shaped.result);
+  EXPECT_EQ(pre_shaped.object, 0);
+  EXPECT_LT(pre_shaped.approach_shortfall_m, 0.002);
+  EXPECT_NEAR(pre_shaped.opening_m, 0.04, 0.003);
+  EXPECT_FALSE(shaped->removed(1));
+  // At the pre-grasp the reported opening is the pre-shaped one: a 2 cm
+  // pre-shape straddles a box top poking into the hand there.
+  auto blocked = SimWorld::Create({box}, {Translation(0, 0, 0.04)}, PhysicsOptions{});
+  const GraspOutcome at_pregrasp = blocked->ExecuteGrasp(TopDownGrasp({0, 0, 0.03}), 0.05, 0.02);
+  EXPECT_EQ(at_pregrasp.result, GraspResult::kCollisionAtPregrasp);
+  EXPECT_NEAR(at_pregrasp.opening_m, 0.03, 1e-9);
+}
+
 TEST(SimWorld, SmallLightDieIsHeldNearTheFingertips) {
   // The YCB die at scale 0.7 (11 mm, 1.8 g), grasped from above with the
   // fingertips 5 mm over the table, 1 cm ahead of the TCP. One 5 cm finger
@@ -359,6 +393,13 @@ TEST(SimWorld, RejectsBadInput) {
   auto world = SimWorld::Create({box}, {Translation(0, 0, 0.03)}, PhysicsOptions{});
   EXPECT_THROW(world->object(1), std::out_of_range);
   EXPECT_THROW(world->ExecuteGrasp(TopDownGrasp({0, 0, 0.03}), -0.01), std::invalid_argument);
+  EXPECT_THAT(
+      [&] {
+        world->ExecuteGrasp(TopDownGrasp({0, 0, 0.03}), 0.05, -0.01);
+      },
+      testing::ThrowsMessage<std::invalid_argument>(
+          HasSubstr("pre_shape_width_m is -0.010000; it must be >= 0")));
+  EXPECT_THROW(world->ExecuteGrasp(TopDownGrasp({0, 0, 0.03}), 0.05, NAN), std::invalid_argument);
   EXPECT_STREQ(GraspResultName(GraspResult::kCollisionAtPregrasp), "collision_at_pregrasp");
 }
 

@@ -30,5 +30,4 @@ __version__ = _sqgrasp.__version__
 # The Python-side wrappers of each part of the library, one private module
 # each (their __all__ lists what they add to the package).
 from ._segment import *  # noqa: E402,F401,F403
-
-
+from . import sim  # noqa: E402,F401  (the simulator as an environment: sqgrasp.sim)
