@@ -48,5 +48,4 @@ from ._segment import *  # noqa: E402,F401,F403
 from ._fitting import *  # noqa: E402,F401,F403
 from ._plan import *  # noqa: E402,F401,F403
 from ._robot import *  # noqa: E402,F401,F403
-
-
+from . import sim  # noqa: E402,F401  (the simulator as an environment: sqgrasp.sim)
