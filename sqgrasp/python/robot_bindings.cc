@@ -6,11 +6,13 @@
 #include <pybind11/stl.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -372,42 +374,61 @@ void BindRobot(py::module_& m) {
               throw py::value_error("num_threads is " + std::to_string(num_threads) +
                                     "; use 0 (all cores) or a positive count.");
             }
-            // Checked in place (the message only for a bad pose), then solved.
+            // Checked in place (the message only for a bad pose), then solved
+            // block by block into packed rows: each pose's solutions are freed
+            // right after, so the working set stays small and in cache.
             const PosesView view = ToPoses(X, "X");
-            std::vector<Eigen::Isometry3d> poses(view.count);
             for (std::size_t i = 0; i < view.count; ++i) {
               if (!IsRigid(view.pose(i))) ThrowBadPose(view, i, "X");
-              poses[i] = PoseFromRows(view.pose(i));
-            }
-            std::vector<std::vector<Eigen::VectorXd>> solutions(poses.size());
-            {
-              py::gil_scoped_release release;
-              ParallelFor(poses.size(), num_threads, kIkGrain,
-                          [&](std::size_t begin, std::size_t end) {
-                            for (std::size_t i = begin; i < end; ++i) {
-                              solutions[i] = r.InverseKinematics(poses[i]);
-                            }
-                          });
             }
             const int dof = r.dof();
-            py::array_t<std::int64_t> offsets(static_cast<py::ssize_t>(poses.size() + 1));
+            struct Packed {
+              std::size_t begin = 0;
+              std::vector<double> rows;
+            };
+            std::vector<std::int64_t> counts(view.count);
+            std::vector<Packed> packed;
+            std::mutex packed_mutex;
+            {
+              py::gil_scoped_release release;
+              ParallelFor(
+                  view.count, num_threads, kIkGrain, [&](std::size_t begin, std::size_t end) {
+                    // Blocks of kIkGrain poses, each packed into a buffer sized
+                    // for 8 solutions a pose (grown when a pose has more).
+                    for (std::size_t block = begin; block < end; block += kIkGrain) {
+                      Packed part;
+                      part.begin = block;
+                      part.rows.reserve(kIkGrain * 8 * static_cast<std::size_t>(dof));
+                      for (std::size_t i = block; i < std::min(end, block + kIkGrain); ++i) {
+                        const std::vector<Eigen::VectorXd> solutions =
+                            r.InverseKinematics(PoseFromRows(view.pose(i)));
+                        counts[i] = static_cast<std::int64_t>(solutions.size());
+                        for (const Eigen::VectorXd& q : solutions) {
+                          part.rows.insert(part.rows.end(), q.data(), q.data() + dof);
+                        }
+                      }
+                      const std::lock_guard<std::mutex> lock(packed_mutex);
+                      packed.push_back(std::move(part));
+                    }
+                  });
+            }
+            std::sort(packed.begin(), packed.end(),
+                      [](const Packed& a, const Packed& b) { return a.begin < b.begin; });
+            py::array_t<std::int64_t> offsets(static_cast<py::ssize_t>(view.count + 1));
             std::int64_t* o = offsets.mutable_data();
             o[0] = 0;
-            for (std::size_t i = 0; i < poses.size(); ++i) {
-              o[i + 1] = o[i] + static_cast<std::int64_t>(solutions[i].size());
-            }
-            py::array_t<double> all({static_cast<py::ssize_t>(o[poses.size()]), py::ssize_t{dof}});
+            for (std::size_t i = 0; i < view.count; ++i) o[i + 1] = o[i] + counts[i];
+            py::array_t<double> all({static_cast<py::ssize_t>(o[view.count]), py::ssize_t{dof}});
             double* data = all.mutable_data();
-            for (std::size_t i = 0; i < poses.size(); ++i) {
-              for (std::size_t s = 0; s < solutions[i].size(); ++s) {
-                for (int j = 0; j < dof; ++j) data[(o[i] + s) * dof + j] = solutions[i][s][j];
-              }
+            for (const Packed& part : packed) {
+              std::copy(part.rows.begin(), part.rows.end(), data);
+              data += part.rows.size();
             }
             if (!flat) {
               // Row slices of the one array: a numpy view costs less than half
               // a new array, which would dominate a closed-form IK call.
-              py::list out(poses.size());
-              for (std::size_t i = 0; i < poses.size(); ++i) {
+              py::list out(view.count);
+              for (std::size_t i = 0; i < view.count; ++i) {
                 const py::slice rows(static_cast<py::ssize_t>(o[i]),
                                      static_cast<py::ssize_t>(o[i + 1]), 1);
                 PyObject* view = PyObject_GetItem(all.ptr(), rows.ptr());

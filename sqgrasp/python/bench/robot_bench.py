@@ -146,6 +146,9 @@ def bench_map(args, rng):
     rate("map_reachability_points", lambda: reach_map.reachability(positions))
     # For scale: numpy alone touching the same 128 bytes per pose once.
     rate("numpy_sum_of_the_poses", lambda: poses.sum(axis=(1, 2)))
+    result["map"]["note"] = ("query checks each pose is a rigid transform and reads its "
+                             "translation; numpy_sum_of_the_poses is numpy merely reading the "
+                             "same (N, 4, 4) array once, for scale")
     best = max(result["map_query_1_thread"]["poses_per_s"],
                result["map_query_all_cores"]["poses_per_s"])
     result["map_query_target"] = dict(target_poses_per_s=TARGET_QUERY_POSES_PER_S,
@@ -212,7 +215,9 @@ def run_cpp(path, repetitions):
     for row in report["benchmarks"]:
         if row.get("aggregate_name") != "median":
             continue
-        name = row["run_name"]
+        # "BM_X/arm:0/repeats:5" -> "BM_X/arm:0"
+        name = "/".join(part for part in row["run_name"].split("/")
+                        if not part.startswith("repeats:"))
         rows[name] = dict(real_time_s=row["real_time"] * units[row["time_unit"]],
                           cpu_time_s=row["cpu_time"] * units[row["time_unit"]],
                           **{k: v for k, v in row.items()

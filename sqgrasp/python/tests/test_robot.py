@@ -148,18 +148,26 @@ def test_ik_of_an_unreachable_pose_is_empty(ur5):
 
 
 def test_ik_batch_equals_ik_and_flat_layout(ur5, panda):
+    # 600 poses: more than one sub-range (256) when threaded.
+    count = 600
     for robot in (ur5, panda):
-        X = robot.fk(random_in_limits(robot, 40, 3))
+        X = robot.fk(random_in_limits(robot, count, 3))
+        X[7, :3, 3] = [3.0, 0.0, 0.0]  # unreachable: no solution
         one_by_one = [robot.ik(x) for x in X]
-        for threads in (1, 0):
+        assert len(one_by_one[7]) == 0
+        for threads in (1, 0, 3):
             batch = robot.ik_batch(X, num_threads=threads)
-            assert isinstance(batch, list) and len(batch) == 40
+            assert isinstance(batch, list) and len(batch) == count
             for a, b in zip(batch, one_by_one):
+                assert a.shape == b.shape
                 np.testing.assert_array_equal(a, b)
         solutions, offsets = robot.ik_batch(X, flat=True)
-        assert offsets.shape == (41,) and offsets[0] == 0 and offsets[-1] == len(solutions)
-        for i in range(40):
+        assert offsets.shape == (count + 1,) and offsets[0] == 0
+        assert offsets[-1] == len(solutions) == sum(len(s) for s in one_by_one)
+        for i in range(count):
             np.testing.assert_array_equal(solutions[offsets[i]:offsets[i + 1]], one_by_one[i])
+    assert len(ur5.ik_batch(np.eye(4))) == 1
+    assert ur5.ik_batch(np.zeros((0, 4, 4))) == []
 
 
 def test_kdl_robot_solves_with_and_without_seed(kdl_robot, ur5):
