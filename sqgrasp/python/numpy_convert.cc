@@ -145,17 +145,30 @@ Eigen::Vector3d ToVector3(const py::handle& object, const char* what) {
   return v;
 }
 
+namespace {
+
+// Whether `name` is a settable option of `self`: a public attribute that is
+// not a method and, when it is a property of the class, has a setter.
+bool IsOption(const py::object& self, const std::string& name) {
+  if (name.empty() || name[0] == '_' || !py::hasattr(self, name.c_str())) return false;
+  if (PyCallable_Check(self.attr(name.c_str()).ptr())) return false;
+  const py::object cls = py::type::of(self);
+  if (!py::hasattr(cls, name.c_str())) return true;
+  const py::object descriptor = cls.attr(name.c_str());
+  return !py::hasattr(descriptor, "fset") || !descriptor.attr("fset").is_none();
+}
+
+}  // namespace
+
 void SetOptions(py::object self, const py::kwargs& kwargs, const char* type) {
   for (const auto& item : kwargs) {
     const std::string key = py::str(item.first);
-    if (key.empty() || key[0] == '_' || !py::hasattr(self, key.c_str()) ||
-        PyCallable_Check(self.attr(key.c_str()).ptr())) {
+    if (!IsOption(self, key)) {
       std::string known;
       const py::list names(py::reinterpret_steal<py::object>(PyObject_Dir(self.ptr())));
       for (const py::handle name : names) {
         const std::string text = py::str(name);
-        if (text[0] == '_' || PyCallable_Check(self.attr(name).ptr())) continue;
-        known += (known.empty() ? "" : ", ") + text;
+        if (IsOption(self, text)) known += (known.empty() ? "" : ", ") + text;
       }
       throw py::type_error(std::string(type) + " has no option '" + key + "'; its options are " +
                            known + ".");

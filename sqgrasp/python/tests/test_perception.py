@@ -92,3 +92,9 @@ def test_segment_options_keywords_and_validation(learn0):
         sqgrasp.segment(learn0, voxel_size_m=-1.0)
     with pytest.raises(ValueError):
         sqgrasp.SegmentationOptions(mode="bogus")
+
+
+def test_options_refuse_read_only_fields_as_unknown():
+    with pytest.raises(TypeError, match="no option 'poses_per_sphere'") as error:
+        sqgrasp.ReachMapOptions(poses_per_sphere=10)
+    assert "resolution_m" in str(error.value) and "poses_per_sphere," not in str(error.value)
