@@ -50,3 +50,10 @@ def test_reach_filter(source_dir, shared_data, tmp_path):
     again = _run(source_dir, "reach_filter.py", shared_data / "mosd" / "learn" / "learn3.pcd",
                  "--map", map_path)
     assert again.splitlines()[1:] == text.splitlines()[1:]
+
+
+def test_clear_table(source_dir):
+    text = _run(source_dir, "clear_table.py", "--rounds", "1", "--objects", "primitives")
+    lines = text.splitlines()
+    assert lines[0].startswith("round 0: ") and any(l.startswith("round 0 ended: ") for l in lines)
+    assert lines[-1].startswith("1 rounds: GSR ")
