@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """sqgrasp.sim.ClutterRemoval.run() against sqgrasp-sim: wall and CPU time, same results.
 
 Runs the same benchmark (default: 100 packed rounds, the YCB set, the built-in
@@ -7,7 +7,7 @@ at the same time (--together: both see the same machine load) or one after the
 other, then prints both times, their ratio, and whether the two RESULTS.json
 agree in everything but the timing fields.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/bench_python_sim.py \\
+    PYTHONPATH=build/python /usr/bin/python3 sqgrasp/python/bench/sim_bench.py \\
         --bin-dir build/bin --objects ../shared/data/ycb --rounds 100 --together
 """
 
