@@ -48,6 +48,18 @@ struct ReachArgs {
   std::vector<std::string> parts;  // reach merge
 };
 
+// Writes the map (atomically) and, when `hdf5` is not empty, its HDF5 copy:
+// the copy first, and if the map then fails, the copy goes too.
+void WriteMapFiles(const ReachabilityMap& map, const std::string& output, const std::string& hdf5) {
+  if (!hdf5.empty()) WriteReuleauxHdf5(map, hdf5);
+  try {
+    WriteFileAtomically(output, map.Serialize());
+  } catch (...) {
+    if (!hdf5.empty()) std::remove(hdf5.c_str());
+    throw;
+  }
+}
+
 int RunReachBuild(const ReachArgs& args) {
   const RobotModel robot = LoadRobotArg(args.robot, "--robot");
   ReachMapOptions options;
@@ -87,14 +99,7 @@ int RunReachBuild(const ReachArgs& args) {
       shard);
   const double build_s = start.ElapsedSeconds();
   if (terminal) std::fprintf(stderr, "\n");
-  // The HDF5 copy first; if the map then fails, the copy goes too.
-  if (!args.hdf5.empty()) WriteReuleauxHdf5(map, args.hdf5);
-  try {
-    WriteFileAtomically(args.output, map.Serialize());
-  } catch (...) {
-    if (!args.hdf5.empty()) std::remove(args.hdf5.c_str());
-    throw;
-  }
+  WriteMapFiles(map, args.output, args.hdf5);
   const std::string shard_note =
       shard.whole() ? "" : ", shard " + shard.Name() + " of the map for `sqgrasp reach merge`";
   std::fprintf(stderr,
@@ -113,13 +118,7 @@ int RunReachMerge(const ReachArgs& args) {
   std::vector<ReachabilityMap> parts;
   for (const std::string& path : args.parts) parts.push_back(ReachabilityMap::LoadShard(path));
   const ReachabilityMap map = ReachabilityMap::Merge(parts, args.parts);
-  if (!args.hdf5.empty()) WriteReuleauxHdf5(map, args.hdf5);
-  try {
-    WriteFileAtomically(args.output, map.Serialize());
-  } catch (...) {
-    if (!args.hdf5.empty()) std::remove(args.hdf5.c_str());
-    throw;
-  }
+  WriteMapFiles(map, args.output, args.hdf5);
   std::fprintf(stderr,
                "sqgrasp reach merge: %s, %zu shards, %zu spheres, %zu reachable poses; wrote %s\n",
                map.robot().c_str(), parts.size(), map.num_voxels(), map.num_reachable_poses(),

@@ -31,6 +31,9 @@ void BindPipeline(py::module_& m);
 /// Only when the simulator is built (SQGRASP_PYTHON_HAS_SIM).
 void BindSim(py::module_& m);
 
+/// An array's shape as Python prints it: "(3,)", "(10, 2)".
+std::string ShapeText(const py::array& array);
+
 /// Raises ValueError "`what` must be ...; got shape (...)." unless `array`
 /// is two-dimensional with `columns` columns.
 void RequireColumns(const py::array& array, py::ssize_t columns, const char* what);
@@ -89,7 +92,6 @@ struct CloudInput {
   DoubleArray keep_alive;                   ///< the caller's buffer, for the zero-copy path
   py::object keep_cloud;                    ///< the caller's PointCloud, when one was passed
 };
-CloudInput ToCloudInput(const py::handle& cloud, const py::handle& sensor_origin,
-                        const char* what);
+CloudInput ToCloudInput(const py::handle& cloud, const py::handle& sensor_origin, const char* what);
 
 }  // namespace sqgrasp::python

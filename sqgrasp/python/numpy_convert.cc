@@ -7,8 +7,6 @@
 #include "sqgrasp/python/bindings.h"
 
 namespace sqgrasp::python {
-namespace {
-
 std::string ShapeText(const py::array& array) {
   std::ostringstream out;
   out << '(';
@@ -18,6 +16,8 @@ std::string ShapeText(const py::array& array) {
   return out.str();
 }
 
+namespace {
+
 Eigen::Isometry3d IsometryFromRows(const double* m, const std::string& what) {
   Eigen::Matrix4d M;
   for (int r = 0; r < 4; ++r) {
@@ -25,7 +25,8 @@ Eigen::Isometry3d IsometryFromRows(const double* m, const std::string& what) {
   }
   if (!M.allFinite()) throw py::value_error(what + " has a non-finite entry; pass a finite pose.");
   const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-  const double orthonormality = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double orthonormality =
+      (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   const double bottom = (M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
   if (orthonormality > 1e-6 || R.determinant() < 0.0 || bottom > 1e-12) {
     std::ostringstream message;

@@ -37,8 +37,8 @@ std::vector<std::uint32_t> PackColours(const py::handle& colours, std::size_t co
   std::vector<std::uint32_t> rgb;
   if (array.ndim() >= 2 && array.shape(array.ndim() - 1) == 3) {
     if (static_cast<std::size_t>(array.size() / 3) != count) {
-      throw py::value_error("colors has " + std::to_string(array.size() / 3) +
-                            " rows for " + std::to_string(count) +
+      throw py::value_error("colors has " + std::to_string(array.size() / 3) + " rows for " +
+                            std::to_string(count) +
                             " points; pass one (r, g, b) per point, 0-255.");
     }
     const UInt8Array rows = UInt8Array::ensure(array);
@@ -54,8 +54,8 @@ std::vector<std::uint32_t> PackColours(const py::handle& colours, std::size_t co
                           std::to_string(count) +
                           " points; pass (N, 3) uint8 rows or N packed 0x00RRGGBB integers.");
   }
-  const auto packed = py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>::ensure(
-      array);
+  const auto packed =
+      py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>::ensure(array);
   for (const std::size_t i : kept) rgb.push_back(packed.data()[i] & 0x00FFFFFFu);
   return rgb;
 }
@@ -104,7 +104,8 @@ PointCloud CloudFromPoints(const py::handle& points, const py::handle& colours,
 
 template <typename Sample>
 PointCloud DepthCloud(const py::array& depth, const PinholeCamera& camera, double scale) {
-  const auto samples = py::array_t<Sample, py::array::c_style | py::array::forcecast>::ensure(depth);
+  const auto samples =
+      py::array_t<Sample, py::array::c_style | py::array::forcecast>::ensure(depth);
   return DepthToCloud(camera, scale,
                       Span<const Sample>(samples.data(), static_cast<std::size_t>(samples.size())),
                       "depth");
@@ -114,7 +115,8 @@ PinholeCamera CameraFromK(const py::handle& K, int width, int height) {
   const DoubleArray k = DoubleArray::ensure(K);
   if (!k || k.ndim() != 2 || k.shape(0) != 3 || k.shape(1) != 3) {
     PyErr_Clear();
-    throw py::value_error("K must be the 3 x 3 intrinsic matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]].");
+    throw py::value_error(
+        "K must be the 3 x 3 intrinsic matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]].");
   }
   const double* e = k.data();
   PinholeCamera camera{width, height, e[0], e[4], e[2], e[5]};
@@ -157,22 +159,23 @@ CloudInput ToCloudInput(const py::handle& cloud, const py::handle& sensor_origin
     const PointCloud& c = cloud.cast<const PointCloud&>();
     input.view = CloudView(c);
     input.keep_cloud = py::reinterpret_borrow<py::object>(cloud);
-    if (!sensor_origin.is_none()) input.view.sensor_origin = ToVector3(sensor_origin, "sensor_origin");
+    if (!sensor_origin.is_none())
+      input.view.sensor_origin = ToVector3(sensor_origin, "sensor_origin");
     return input;
   }
   const py::array array = py::array::ensure(cloud);
   if (array && array.ndim() == 3) {
-    input.owned = std::make_shared<const PointCloud>(CloudFromPoints(array, py::none(), sensor_origin));
+    input.owned =
+        std::make_shared<const PointCloud>(CloudFromPoints(array, py::none(), sensor_origin));
     input.view = CloudView(*input.owned);
     return input;
   }
   if (!array) PyErr_Clear();
-  const Span<const Eigen::Vector3d> points =
-      PointsView(cloud, (std::string(what) + " (a PointCloud or an (N, 3) array)").c_str(),
-                 &input.keep_alive);
-  input.view = CloudView(points, sensor_origin.is_none()
-                                     ? Eigen::Vector3d::Zero()
-                                     : ToVector3(sensor_origin, "sensor_origin"));
+  const Span<const Eigen::Vector3d> points = PointsView(
+      cloud, (std::string(what) + " (a PointCloud or an (N, 3) array)").c_str(), &input.keep_alive);
+  input.view =
+      CloudView(points, sensor_origin.is_none() ? Eigen::Vector3d::Zero()
+                                                : ToVector3(sensor_origin, "sensor_origin"));
   return input;
 }
 
@@ -189,20 +192,22 @@ void BindPerception(py::module_& m) {
       .def_readwrite("fy", &PinholeCamera::fy)
       .def_readwrite("cx", &PinholeCamera::cx)
       .def_readwrite("cy", &PinholeCamera::cy)
-      .def_property_readonly("K",
-                             [](const PinholeCamera& c) {
-                               Eigen::Matrix3d K;
-                               K << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1;
-                               return K;
-                             },
-                             "The 3 x 3 intrinsic matrix.")
-      .def("validate", [](const PinholeCamera& c) { c.Validate(); },
-           "Raises ValueError naming the first bad field.")
+      .def_property_readonly(
+          "K",
+          [](const PinholeCamera& c) {
+            Eigen::Matrix3d K;
+            K << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1;
+            return K;
+          },
+          "The 3 x 3 intrinsic matrix.")
+      .def(
+          "validate", [](const PinholeCamera& c) { c.Validate(); },
+          "Raises ValueError naming the first bad field.")
       .def("__repr__", [](const PinholeCamera& c) {
-        return "PinholeCamera(width=" + std::to_string(c.width) + ", height=" +
-               std::to_string(c.height) + ", fx=" + std::to_string(c.fx) + ", fy=" +
-               std::to_string(c.fy) + ", cx=" + std::to_string(c.cx) + ", cy=" +
-               std::to_string(c.cy) + ")";
+        return "PinholeCamera(width=" + std::to_string(c.width) +
+               ", height=" + std::to_string(c.height) + ", fx=" + std::to_string(c.fx) +
+               ", fy=" + std::to_string(c.fy) + ", cx=" + std::to_string(c.cx) +
+               ", cy=" + std::to_string(c.cy) + ")";
       });
 
   py::class_<DepthIntrinsics>(m, "DepthIntrinsics",
@@ -212,8 +217,8 @@ void BindPerception(py::module_& m) {
       .def_readonly("depth_scale", &DepthIntrinsics::depth_scale);
 
   py::class_<PointCloud, std::shared_ptr<PointCloud>>(m, "PointCloud", kPointCloudDoc)
-      .def_static("from_points", &CloudFromPoints, py::arg("points"), py::arg("colors") = py::none(),
-                  py::arg("sensor_origin") = py::none(),
+      .def_static("from_points", &CloudFromPoints, py::arg("points"),
+                  py::arg("colors") = py::none(), py::arg("sensor_origin") = py::none(),
                   "A cloud from an (N, 3) array (every row finite) or an organised (H, W, 3) "
                   "array (non-finite rows are pixels without a return), metres, in the "
                   "sensor's frame; colors (N, 3) / (H, W, 3) uint8 or N packed 0x00RRGGBB; "
@@ -348,9 +353,9 @@ void BindPerception(py::module_& m) {
 
   py::class_<TableEstimate>(m, "TableEstimate", "The support surface found in a scene.")
       .def_readonly("plane", &TableEstimate::plane)
-      .def_property_readonly("hull_m",
-                             [](const TableEstimate& t) { return PointsToArray(t.hull_m); },
-                             "(K, 3) convex hull of the table patch, counter-clockwise from above.")
+      .def_property_readonly(
+          "hull_m", [](const TableEstimate& t) { return PointsToArray(t.hull_m); },
+          "(K, 3) convex hull of the table patch, counter-clockwise from above.")
       .def_readonly("num_points", &TableEstimate::num_points);
 
   py::class_<SceneObject>(m, "SceneObject", "One object above the table.")
@@ -361,9 +366,9 @@ void BindPerception(py::module_& m) {
                                     o.point_indices.data());
           },
           "(K,) indices into the input's points.")
-      .def_property_readonly("cell_points",
-                             [](const SceneObject& o) { return PointsToArray(o.cell_points); },
-                             "(M, 3) centroids of its voxel-grid cells.")
+      .def_property_readonly(
+          "cell_points", [](const SceneObject& o) { return PointsToArray(o.cell_points); },
+          "(M, 3) centroids of its voxel-grid cells.")
       .def_property_readonly("bounds_min",
                              [](const SceneObject& o) { return Eigen::Vector3d(o.bounds.min()); })
       .def_property_readonly("bounds_max",
@@ -373,8 +378,8 @@ void BindPerception(py::module_& m) {
                            "segment()'s result: labels per input point (0 background, 1 "
                            "table, 2, 3, ... objects in the order of `objects`), the table and "
                            "the objects.")
-      .def_property_readonly("ok",
-                             [](const Segmentation& s) { return s.status == SegmentationStatus::kOk; })
+      .def_property_readonly(
+          "ok", [](const Segmentation& s) { return s.status == SegmentationStatus::kOk; })
       .def_property_readonly("status", [](const Segmentation& s) { return ToString(s.status); })
       .def_readonly("message", &Segmentation::message)
       .def_readonly("table", &Segmentation::table)

@@ -228,17 +228,20 @@ void BindPipeline(py::module_& m) {
       .def_readonly("num_hypotheses", &PlannedObject::num_hypotheses);
 
   py::class_<PyPlan, std::shared_ptr<PyPlan>>(m, "PlanResult", kPlanResultDoc)
-      .def_property_readonly("frame", [](const PyPlan& p) { return p.frame.name(); },
-                             "'camera' or 'world' (plan() was given camera_pose).")
+      .def_property_readonly(
+          "frame", [](const PyPlan& p) { return p.frame.name(); },
+          "'camera' or 'world' (plan() was given camera_pose).")
       .def_property_readonly("camera_pose",
                              [](const PyPlan& p) { return IsometryToArray(p.frame.transform()); })
       .def_property_readonly("gripper", [](const PyPlan& p) { return p.options.gripper; })
       .def_property_readonly("options", [](const PyPlan& p) { return p.options; })
       .def_property_readonly("num_grasps", [](const PyPlan& p) { return p.plan.ranking.size(); })
       .def("__len__", [](const PyPlan& p) { return p.plan.ranking.size(); })
-      .def_property_readonly("poses", [](const PyPlan& p) { return IsometriesToArray(Ranked(p).poses); })
-      .def_property_readonly("pregrasp_poses",
-                             [](const PyPlan& p) { return IsometriesToArray(Ranked(p).pregrasp_poses); })
+      .def_property_readonly("poses",
+                             [](const PyPlan& p) { return IsometriesToArray(Ranked(p).poses); })
+      .def_property_readonly(
+          "pregrasp_poses",
+          [](const PyPlan& p) { return IsometriesToArray(Ranked(p).pregrasp_poses); })
       .def_property_readonly("widths", [](const PyPlan& p) { return ToArray(Ranked(p).widths); })
       .def_property_readonly("scores", [](const PyPlan& p) { return ToArray(Ranked(p).scores); })
       .def_property_readonly("object_ids",
@@ -255,26 +258,24 @@ void BindPipeline(py::module_& m) {
             return TransformPlane(p.frame.transform(), p.plan.scene.segmentation.table->plane);
           },
           "The table plane in the output frame, or None.")
-      .def_property_readonly(
-          "_object_models",
-          [](const PyPlan& p) {
-            // The models in the output frame; None for an object without one.
-            std::vector<std::optional<Superquadric>> models;
-            for (const SceneObjectFit& fit : p.plan.scene.objects) {
-              if (!fit.fitted) {
-                models.emplace_back();
-                continue;
-              }
-              const Superquadric& sq = fit.fit.superquadric;
-              models.emplace_back(sq.WithPose(p.frame.transform() * sq.X_WO()));
-            }
-            return models;
-          })
+      .def_property_readonly("_object_models",
+                             [](const PyPlan& p) {
+                               // The models in the output frame; None for an object without one.
+                               std::vector<std::optional<Superquadric>> models;
+                               for (const SceneObjectFit& fit : p.plan.scene.objects) {
+                                 if (!fit.fitted) {
+                                   models.emplace_back();
+                                   continue;
+                                 }
+                                 const Superquadric& sq = fit.fit.superquadric;
+                                 models.emplace_back(sq.WithPose(p.frame.transform() * sq.X_WO()));
+                               }
+                               return models;
+                             })
       .def_property_readonly("_scene_objects", [](const PyPlan& p) { return p.plan.scene.objects; })
       .def_property_readonly("_planned_objects", [](const PyPlan& p) { return p.plan.objects; })
       .def_property_readonly(
-          "pick_first",
-          [](const PyPlan& p) -> std::optional<int> { return p.plan.pick_first; },
+          "pick_first", [](const PyPlan& p) -> std::optional<int> { return p.plan.pick_first; },
           "Index into objects of the object to pick first, or None.")
       .def_property_readonly("timing_ms",
                              [](const PyPlan& p) {
@@ -329,7 +330,8 @@ void BindPipeline(py::module_& m) {
   m.def(
       "_time_plan_cpp",
       [](const PyPlanner& self, const PointCloud& cloud) {
-        if (!self.planner) throw py::value_error("_time_plan_cpp: only for a planner without a robot");
+        if (!self.planner)
+          throw py::value_error("_time_plan_cpp: only for a planner without a robot");
         py::gil_scoped_release release;
         const Stopwatch stopwatch;
         const PlanResult plan = self.planner->Plan(CloudView(cloud));

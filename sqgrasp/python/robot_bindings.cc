@@ -38,15 +38,6 @@ using MapPtr = std::shared_ptr<ReachabilityMap>;
 constexpr std::size_t kPoseGrain = 65536;
 constexpr std::size_t kIkGrain = 256;
 
-std::string Shape(const py::array& array) {
-  std::ostringstream out;
-  out << '(';
-  for (py::ssize_t d = 0; d < array.ndim(); ++d) out << (d > 0 ? ", " : "") << array.shape(d);
-  if (array.ndim() == 1) out << ',';
-  out << ')';
-  return out.str();
-}
-
 DoubleArray EnsureDoubles(const py::handle& object, const std::string& what,
                           const std::string& expected) {
   DoubleArray array = DoubleArray::ensure(object);
@@ -92,7 +83,8 @@ JointsView ToJoints(const py::handle& object, const RobotModel& robot, const cha
   if (!single && !batch) {
     throw py::value_error(std::string(what) + " must be " + expected +
                           " of joint angles (radians) for " + robot.name() + " (" +
-                          std::to_string(robot.dof()) + " joints); got shape " + Shape(a) + ".");
+                          std::to_string(robot.dof()) + " joints); got shape " + ShapeText(a) +
+                          ".");
   }
   view.batched = batch;
   view.count = batch ? static_cast<std::size_t>(a.shape(0)) : 1;
@@ -146,7 +138,7 @@ PosesView ToPoses(const py::handle& object, const char* what) {
     throw py::value_error(std::string(what) +
                           " must be an (N, 4, 4) array of poses (or one 4 x 4 "
                           "pose); got shape " +
-                          Shape(a) + ".");
+                          ShapeText(a) + ".");
   }
   view.count = view.single ? 1 : static_cast<std::size_t>(a.shape(0));
   return view;
