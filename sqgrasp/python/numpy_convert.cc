@@ -174,7 +174,22 @@ void SetOptions(py::object self, const py::kwargs& kwargs, const char* type) {
       throw py::type_error(std::string(type) + " has no option '" + key + "'; its options are " +
                            known + ".");
     }
-    self.attr(key.c_str()) = item.second;
+    try {
+      self.attr(key.c_str()) = item.second;
+    } catch (py::error_already_set& error) {
+      // Only pybind11's own cast failure ("incompatible function arguments")
+      // becomes a ValueError; a setter's own TypeError says more.
+      if (!error.matches(PyExc_TypeError) ||
+          std::string(error.what()).find("incompatible function arguments") == std::string::npos) {
+        throw;
+      }
+      const std::string value = py::repr(item.second);
+      const std::string kind = py::str(py::type::of(item.second).attr("__name__"));
+      const std::string default_value = py::repr(self.attr(key.c_str()));
+      throw py::value_error(std::string(type) + ": " + key + " is " + value + " (" + kind +
+                            "), which is not a value of its kind; pass one like its default, " +
+                            default_value + " (counts and seeds are non-negative integers)");
+    }
   }
 }
 

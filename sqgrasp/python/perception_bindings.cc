@@ -33,7 +33,17 @@ py::array ReadOnlyView(const T* data, std::size_t count, py::ssize_t columns, py
 std::vector<std::uint32_t> PackColours(const py::handle& colours, std::size_t count,
                                        const std::vector<std::size_t>& kept) {
   const py::array array = py::array::ensure(colours);
-  if (!array) throw py::value_error("colors must be an array.");
+  if (!array) {
+    PyErr_Clear();
+    throw py::value_error("colors must be an array.");
+  }
+  const char kind = array.dtype().kind();
+  if (kind != 'u' && kind != 'i' && kind != 'f' && kind != 'b') {
+    throw py::value_error(
+        "colors must be (N, 3) uint8 rows or N packed 0x00RRGGBB integers, not an array of "
+        "dtype " +
+        std::string(py::str(array.dtype())) + ".");
+  }
   std::vector<std::uint32_t> rgb;
   if (array.ndim() >= 2 && array.shape(array.ndim() - 1) == 3) {
     if (static_cast<std::size_t>(array.size() / 3) != count) {
@@ -42,6 +52,10 @@ std::vector<std::uint32_t> PackColours(const py::handle& colours, std::size_t co
                             " points; pass one (r, g, b) per point, 0-255.");
     }
     const UInt8Array rows = UInt8Array::ensure(array);
+    if (!rows) {
+      PyErr_Clear();
+      throw py::value_error("colors must be (N, 3) rows of numbers 0-255 (uint8).");
+    }
     const std::uint8_t* c = rows.data();
     for (const std::size_t i : kept) {
       rgb.push_back((std::uint32_t{c[3 * i]} << 16) | (std::uint32_t{c[3 * i + 1]} << 8) |
@@ -56,6 +70,10 @@ std::vector<std::uint32_t> PackColours(const py::handle& colours, std::size_t co
   }
   const auto packed =
       py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>::ensure(array);
+  if (!packed) {
+    PyErr_Clear();
+    throw py::value_error("colors must be (N, 3) uint8 rows or N packed 0x00RRGGBB integers.");
+  }
   for (const std::size_t i : kept) rgb.push_back(packed.data()[i] & 0x00FFFFFFu);
   return rgb;
 }
@@ -106,6 +124,10 @@ template <typename Sample>
 PointCloud DepthCloud(const py::array& depth, const PinholeCamera& camera, double scale) {
   const auto samples =
       py::array_t<Sample, py::array::c_style | py::array::forcecast>::ensure(depth);
+  if (!samples) {
+    PyErr_Clear();
+    throw py::value_error("depth must be an (H, W) array of numbers (uint16, float32 or float64).");
+  }
   return DepthToCloud(camera, scale,
                       Span<const Sample>(samples.data(), static_cast<std::size_t>(samples.size())),
                       "depth");
@@ -119,6 +141,14 @@ PinholeCamera CameraFromK(const py::handle& K, int width, int height) {
         "K must be the 3 x 3 intrinsic matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]].");
   }
   const double* e = k.data();
+  if (e[1] != 0.0 || e[3] != 0.0 || e[6] != 0.0 || e[7] != 0.0 || e[8] != 1.0) {
+    throw py::value_error(
+        "K must be the 3 x 3 intrinsic matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] (no skew); "
+        "got [[" +
+        std::to_string(e[0]) + ", " + std::to_string(e[1]) + ", " + std::to_string(e[2]) + "], [" +
+        std::to_string(e[3]) + ", " + std::to_string(e[4]) + ", " + std::to_string(e[5]) + "], [" +
+        std::to_string(e[6]) + ", " + std::to_string(e[7]) + ", " + std::to_string(e[8]) + "]].");
+  }
   PinholeCamera camera{width, height, e[0], e[4], e[2], e[5]};
   camera.Validate("K");
   return camera;
@@ -129,6 +159,13 @@ PointCloud CloudFromDepth(const py::handle& depth_object, const py::handle& K, d
   if (!depth || depth.ndim() != 2) {
     PyErr_Clear();
     throw py::value_error("depth must be an (H, W) array.");
+  }
+  const char kind = depth.dtype().kind();
+  if (kind != 'u' && kind != 'i' && kind != 'f') {
+    throw py::value_error(
+        "depth must be an (H, W) array of numbers (uint16, float32 or float64), "
+        "not of dtype " +
+        std::string(py::str(depth.dtype())) + ".");
   }
   const PinholeCamera camera =
       CameraFromK(K, static_cast<int>(depth.shape(1)), static_cast<int>(depth.shape(0)));
@@ -407,7 +444,7 @@ void BindPerception(py::module_& m) {
       },
       py::arg("cloud"), py::arg("options"), py::arg("sensor_origin") = py::none());
   m.def(
-      "labels_per_source_point",
+      "_labels_per_source_point",
       [](const py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>& labels,
          const PointCloud& cloud) {
         const std::vector<std::uint32_t> per_point(labels.data(), labels.data() + labels.size());

@@ -597,7 +597,8 @@ void BindRobot(py::module_& m) {
           },
           py::arg("points"),
           "RI (0-100) of the voxel holding each point: points (N, 3) in B, metres -> (N,) "
-          "float64; one (3,) point -> float. 0 outside the map and for non-finite points.")
+          "float64; one (3,) point -> float. 0 outside the map and for non-finite rows of an (N, "
+          "3) array; a non-finite single point is a ValueError.")
       .def(
           "query",
           [](const ReachabilityMap& map, const py::handle& poses, int num_threads) {

@@ -465,19 +465,35 @@ void BindSim(py::module_& m) {
             });
           },
           py::arg("planning_ms") = 0.0, "Ends the round as no_grasp.")
-      .def_property_readonly("started", [](Session& s) { return s.session->started(); })
-      .def_property_readonly("done", [](Session& s) { return s.session->done(); })
-      .def_property_readonly("round_index", [](Session& s) { return s.session->round_index(); })
-      .def_property_readonly("view_index", [](Session& s) { return s.session->view_index(); })
-      .def_property_readonly("record", [](Session& s) { return RoundDict(s.session->record()); })
+      // Read under the session's lock, like every step: another thread may be
+      // inside Start() or Execute() (which run without the GIL).
+      .def_property_readonly(
+          "started",
+          [](Session& s) { return Locked(s, [](ClutterSession& c) { return c.started(); }); })
+      .def_property_readonly(
+          "done", [](Session& s) { return Locked(s, [](ClutterSession& c) { return c.done(); }); })
+      .def_property_readonly(
+          "round_index",
+          [](Session& s) { return Locked(s, [](ClutterSession& c) { return c.round_index(); }); })
+      .def_property_readonly(
+          "view_index",
+          [](Session& s) { return Locked(s, [](ClutterSession& c) { return c.view_index(); }); })
+      .def_property_readonly("record",
+                             [](Session& s) {
+                               const sim::RoundRecord record =
+                                   Locked(s, [](ClutterSession& c) { return c.record(); });
+                               return RoundDict(record);
+                             })
       .def_property_readonly(
           "remaining_objects",
           [](Session& s) {
-            std::vector<std::string> names;
-            if (!s.session->started()) return names;
-            const sim::SimWorld& world = s.session->world();
-            for (const int i : world.RemainingObjects()) names.push_back(world.object(i).name);
-            return names;
+            return Locked(s, [](ClutterSession& c) {
+              std::vector<std::string> names;
+              if (!c.started()) return names;
+              const sim::SimWorld& world = c.world();
+              for (const int i : world.RemainingObjects()) names.push_back(world.object(i).name);
+              return names;
+            });
           },
           "The names of the objects still on the table.");
 

@@ -32,7 +32,6 @@ from ._sqgrasp import (  # noqa: F401  (the public API)
     gripper_bodies,
     gripper_preset,
     gripper_preset_names,
-    labels_per_source_point,
     load_gripper,
     parse_gripper_yaml,
     read_depth_image,

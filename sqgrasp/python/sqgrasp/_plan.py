@@ -1,7 +1,7 @@
 """Planner and fit_scene(): grasps on the objects of a scene."""
 
 from . import _sqgrasp
-from ._options import merge_options
+from ._options import merge_options, set_option
 
 __all__ = ["Planner", "PlanObject", "fit_scene"]
 
@@ -80,26 +80,26 @@ class Planner:
                  robot_base=None, reach=None):
         opts = merge_options(_sqgrasp.PlannerOptions, options, {}, "options")
         if gripper is not None:
-            opts.gripper = _resolve_gripper(gripper)
+            set_option(opts, "gripper", _resolve_gripper(gripper), "Planner")
         if top_per_object is not None:
-            if top_per_object < 0:
+            set_option(opts, "top_per_object", top_per_object, "Planner")
+            if opts.top_per_object < 0:
                 raise ValueError(f"top_per_object is {top_per_object}, pass 0 (all) or the "
                                  "number of grasps to keep per object")
-            opts.top_per_object = top_per_object
         grasp = opts.grasp
         if friction is not None:
-            grasp.friction_coefficient = friction
+            set_option(grasp, "friction_coefficient", friction, "Planner: friction")
         if score is not None:
-            grasp.formula = score
+            set_option(grasp, "formula", score, "Planner: score")
         opts.grasp = grasp
         scene = opts.scene
         if num_threads is not None:
-            if num_threads < 0:
+            set_option(scene, "num_threads", num_threads, "Planner")
+            if scene.num_threads < 0:
                 raise ValueError(f"num_threads is {num_threads}, pass 0 (all cores) or a "
                                  "positive count")
-            scene.num_threads = num_threads
         if segmentation is not None:
-            scene.segmentation = segmentation
+            set_option(scene, "segmentation", segmentation, "Planner")
         opts.scene = scene
         if isinstance(robot, str):
             robot = _sqgrasp.Robot.load(robot)

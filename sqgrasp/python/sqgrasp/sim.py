@@ -165,6 +165,11 @@ def _as_grasps(grasps):
         )
     if isinstance(grasps, dict):
         return [_grasp_fields(grasps, 0)]
+    if isinstance(grasps, (str, bytes)):
+        raise ValueError(
+            f"the planner returned a {type(grasps).__name__} ({grasps[:40]!r}); return a list of "
+            "grasps best first, each a (4, 4) X_WG, (X_WG, width_m[, score]) or a dict with 'X_WG'"
+        )
     try:
         items = list(grasps)
     except TypeError:

@@ -53,6 +53,9 @@ def test_from_points_rejects_bad_shapes_and_non_finite_rows():
         sqgrasp.PointCloud.from_points(bad)
     with pytest.raises(ValueError, match="colors"):
         sqgrasp.PointCloud.from_points(np.zeros((10, 3)), colors=np.zeros((9, 3), np.uint8))
+    for colors in ("abc", [{}], np.array([["a", "b", "c"]])):
+        with pytest.raises(ValueError, match="colors"):
+            sqgrasp.PointCloud.from_points(np.zeros((1, 3)), colors=colors)
 
 
 def test_from_depth_matches_the_pinhole_model():
@@ -68,6 +71,42 @@ def test_from_depth_matches_the_pinhole_model():
         sqgrasp.PointCloud.from_depth(depth, K, depth_scale=-1.0)
     with pytest.raises(ValueError, match="K must be"):
         sqgrasp.PointCloud.from_depth(depth, np.eye(4))
+    with pytest.raises(ValueError, match="no skew"):
+        sqgrasp.PointCloud.from_depth(depth, K + [[0, 1.0, 0], [0, 0, 0], [0, 0, 0]])
+    with pytest.raises(ValueError, match="depth must be"):
+        sqgrasp.PointCloud.from_depth(np.array([["a", "b"], ["c", "d"]]), K)
+    with pytest.raises(ValueError, match="depth must be"):
+        sqgrasp.PointCloud.from_depth(np.zeros(5), K)
+
+
+def test_read_depth_image_matches_from_depth(tmp_path):
+    open3d = pytest.importorskip("open3d")
+    depth = np.zeros((6, 8), np.uint16)
+    depth[2:5, 3:7] = 900
+    depth[4, 1] = 1200
+    png = tmp_path / "depth.png"
+    assert open3d.io.write_image(str(png), open3d.geometry.Image(depth))
+    yaml = tmp_path / "camera.yaml"
+    yaml.write_text("width: 8\nheight: 6\nfx: 500\nfy: 510\ncx: 3.5\ncy: 2.5\n"
+                    "depth_scale: 0.001\n")
+    intrinsics = sqgrasp.read_depth_intrinsics(str(yaml))
+    assert (intrinsics.camera.width, intrinsics.camera.height) == (8, 6)
+    assert intrinsics.depth_scale == 0.001
+    np.testing.assert_allclose(intrinsics.camera.K, [[500, 0, 3.5], [0, 510, 2.5], [0, 0, 1]])
+    read = sqgrasp.read_depth_image(str(png), str(yaml))
+    same = sqgrasp.PointCloud.from_depth(depth, intrinsics.camera.K, depth_scale=0.001)
+    assert read.organised and (read.width, read.height) == (8, 6) and len(read) == 13
+    np.testing.assert_array_equal(read.source_indices, same.source_indices)
+    np.testing.assert_allclose(read.points, same.points, rtol=0, atol=1e-15)
+    assert len(sqgrasp.read_point_cloud(str(png), str(yaml))) == 13
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("width: 8\nheight: 6\nfx: -1\nfy: 510\ncx: 3.5\ncy: 2.5\ndepth_scale: 1\n")
+    with pytest.raises(ValueError, match="fx"):
+        sqgrasp.read_depth_intrinsics(str(bad))
+    with pytest.raises(ValueError, match="intrinsics"):
+        sqgrasp.read_point_cloud(str(png))
+    with pytest.raises(ValueError, match="bad.yaml|fx"):
+        sqgrasp.read_depth_image(str(png), str(bad))
 
 
 def test_segment_matches_array_and_cloud_input(learn0):
@@ -75,12 +114,33 @@ def test_segment_matches_array_and_cloud_input(learn0):
     assert from_cloud.ok and len(from_cloud.objects) >= 2
     assert from_cloud.labels.shape == (len(learn0),)
     assert set(np.unique(from_cloud.labels)) >= {sqgrasp.TABLE_LABEL, sqgrasp.FIRST_OBJECT_LABEL}
-    # The same points as a bare array (unorganised, same sensor origin).
-    from_array = sqgrasp.segment(np.ascontiguousarray(learn0.points),
-                                 sensor_origin=learn0.sensor_origin)
-    assert from_array.ok and len(from_array.objects) >= 1
+    # The same points as a bare array, read without a copy, give the labels of
+    # the same points as an unorganised cloud.
+    points = np.ascontiguousarray(learn0.points)
+    from_array = sqgrasp.segment(points, sensor_origin=learn0.sensor_origin)
+    unorganised = sqgrasp.PointCloud.from_points(points, sensor_origin=learn0.sensor_origin)
+    np.testing.assert_array_equal(from_array.labels, sqgrasp.segment(unorganised).labels)
+    assert len(from_array.objects) >= 1
     grid = sqgrasp.labels_per_source_point(from_cloud.labels, learn0)
     assert grid.shape == (480, 640)
+    np.testing.assert_array_equal(grid.ravel()[learn0.source_indices], from_cloud.labels)
+
+
+def test_segment_of_an_organised_array_spreads_back_on_its_grid(learn0):
+    grid = np.full((480 * 640, 3), np.nan)
+    grid[learn0.source_indices] = learn0.points
+    grid = grid.reshape(480, 640, 3)
+    seg = sqgrasp.segment(grid, sensor_origin=learn0.sensor_origin)
+    labels = sqgrasp.labels_per_source_point(seg.labels, grid)
+    assert labels.shape == (480, 640)
+    np.testing.assert_array_equal(labels.ravel()[learn0.source_indices], seg.labels)
+    assert (labels.ravel()[np.setdiff1d(np.arange(480 * 640), learn0.source_indices)] == 0).all()
+    with pytest.raises(ValueError, match="finite pixels"):
+        sqgrasp.labels_per_source_point(seg.labels[:-1], grid)
+    with pytest.raises(ValueError, match="labels"):
+        sqgrasp.labels_per_source_point(np.zeros(3, np.uint32), learn0)
+    with pytest.raises(ValueError, match="cloud must be"):
+        sqgrasp.labels_per_source_point(seg.labels, np.zeros(5))
 
 
 def test_segment_options_keywords_and_validation(learn0):
@@ -92,6 +152,15 @@ def test_segment_options_keywords_and_validation(learn0):
         sqgrasp.segment(learn0, voxel_size_m=-1.0)
     with pytest.raises(ValueError):
         sqgrasp.SegmentationOptions(mode="bogus")
+    with pytest.raises(ValueError, match="seed is -1"):
+        sqgrasp.segment(learn0, seed=-1)
+    with pytest.raises(ValueError, match="crop_box is 5"):
+        sqgrasp.SegmentationOptions(crop_box=5)
+    with pytest.raises(ValueError, match="min_m"):
+        sqgrasp.CropBox([0, 0], [1, 1, 1])
+    options = sqgrasp.SegmentationOptions(mode="euclidean")
+    sqgrasp.segment(learn0, options, voxel_size_m=0.004)
+    assert options.mode == "euclidean" and options.voxel_size_m == 0.005  # unchanged
 
 
 def test_options_refuse_read_only_fields_as_unknown():

@@ -109,6 +109,39 @@ def test_zero_copy_array_input_matches_cloud_input(cloud):
         _without_timing(json.loads(from_cloud.to_json()))
 
 
+def test_plan_releases_the_gil(cloud):
+    planner = sqgrasp.Planner(num_threads=1)
+    ticks = [0]
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            ticks[0] += 1
+
+    spinner = threading.Thread(target=spin)
+    spinner.start()
+    try:
+        during = []
+        for _ in range(3):
+            before = ticks[0]
+            planner.plan(cloud)
+            during.append(ticks[0] - before)
+    finally:
+        stop.set()
+        spinner.join()
+    # With the GIL held for the whole plan, the spinner could not run at all.
+    assert max(during) > 0
+
+
+def test_planner_leaves_the_callers_options_alone(cloud):
+    options = sqgrasp.PlannerOptions()
+    sqgrasp.Planner(options, gripper="pr2", top_per_object=2, friction=0.3, score="thesis")
+    with pytest.raises(ValueError):
+        sqgrasp.Planner(options, friction=-1.0)
+    assert options.gripper.name == "franka" and options.top_per_object == 5
+    assert options.grasp.friction_coefficient == 0.5 and options.grasp.formula == "normalized"
+
+
 def test_plan_from_several_threads(cloud):
     planner = sqgrasp.Planner(num_threads=1)
     expected = _without_timing(json.loads(planner.plan(cloud).to_json()))
@@ -160,3 +193,11 @@ def test_bad_input_raises_value_error(cloud):
         planner.plan(cloud).to_json(top_overall=-2)
     with pytest.raises(TypeError):
         sqgrasp.Planner(no_such_option=1)
+    with pytest.raises(ValueError, match="num_threads is 2.5"):
+        sqgrasp.Planner(num_threads=2.5)
+    with pytest.raises(ValueError, match="sensor_origin"):
+        planner.plan(np.zeros((20, 3)), sensor_origin=[0, 0])
+    with pytest.raises(ValueError, match="max_fit_points"):
+        sqgrasp.fit_scene(cloud, max_fit_points=-5)
+    with pytest.raises(ValueError, match=r"\(N, 3\)"):
+        sqgrasp.fit_scene(np.zeros((4, 4)))

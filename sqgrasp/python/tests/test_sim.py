@@ -254,6 +254,8 @@ def test_bad_input_raises_value_error(tmp_path):
         env.run(lambda observation: [{"width_m": 0.05}], rounds=1)
     with pytest.raises(ValueError, match="returned a float"):
         env.run(lambda observation: 1.5, rounds=1)
+    with pytest.raises(ValueError, match="returned a str"):
+        env.run(lambda observation: "xyz", rounds=1)
 
     def failing(observation):
         raise RuntimeError("the network is not loaded")
