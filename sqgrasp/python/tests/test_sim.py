@@ -262,3 +262,31 @@ def test_bad_input_raises_value_error(tmp_path):
 
     with pytest.raises(RuntimeError, match="the network is not loaded"):
         env.run(failing, rounds=1)
+
+
+def test_properties_read_from_another_thread_while_rounds_start():
+    import threading
+
+    env = sim.ClutterRemoval(scenario="pile", objects="primitives", seed=5)
+    stop = threading.Event()
+    seen = []
+    errors = []
+
+    def read():
+        try:
+            while not stop.is_set():
+                seen.append((env.round_index, tuple(env.remaining_objects), env.done))
+        except Exception as error:  # noqa: BLE001 - the test reports any failure
+            errors.append(error)
+
+    reader = threading.Thread(target=read)
+    reader.start()
+    try:
+        for r in range(8):
+            info = env.reset(round_index=r)
+            assert env.round_index == r and len(env.remaining_objects) == len(info["objects"])
+    finally:
+        stop.set()
+        reader.join()
+    assert not errors and seen
+    assert all(len(names) <= 5 for _, names, _ in seen)
