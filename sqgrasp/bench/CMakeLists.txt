@@ -36,9 +36,10 @@ set_target_properties(sqgrasp-bench-segment PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
-  add_executable(sqgrasp-bench-plan plan_benchmark.cc)
+  # plan_benchmark.cc: Google Benchmark; coverage.cc: `--coverage DIR` (issue 18).
+  add_executable(sqgrasp-bench-plan plan_benchmark.cc coverage.cc)
   target_link_libraries(sqgrasp-bench-plan PRIVATE sqgrasp::pipeline sqgrasp::synthetic
-      benchmark::benchmark)
+      sqgrasp::perception sqgrasp::common nlohmann_json::nlohmann_json benchmark::benchmark)
   target_compile_options(sqgrasp-bench-plan PRIVATE ${SQGRASP_WARNINGS})
   set_target_properties(sqgrasp-bench-plan PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -62,4 +63,10 @@ if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND AND TARGET sqgrasp_sim)
       SQGRASP_SHARED_DATA_DIR="${SQGRASP_SHARED_DATA_DIR}")
   set_target_properties(sqgrasp-bench-render PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
+
+# The coverage benchmark's width rule and its document (it reads the shared scans).
+if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
+  sqgrasp_test(bench_test SOURCES coverage_test.cc coverage.cc
+      DEPS sqgrasp::pipeline sqgrasp::perception sqgrasp::common nlohmann_json::nlohmann_json)
 endif()

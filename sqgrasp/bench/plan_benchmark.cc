@@ -20,10 +20,13 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "sqgrasp/bench/coverage.h"
 #include "sqgrasp/pipeline/planner.h"
 #include "sqgrasp/synthetic/clutter.h"
 #include "sqgrasp/synthetic/depth_camera.h"
@@ -96,4 +99,36 @@ BENCHMARK(BM_Plan)
 }  // namespace
 }  // namespace sqgrasp
 
-BENCHMARK_MAIN();
+// `--coverage DIR [-o OUT.json] [--threads N] [--repeats R]` runs the coverage
+// benchmark (coverage.h) instead of the Google Benchmark suite.
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) != "--coverage") continue;
+    sqgrasp::bench::CoverageArgs args;
+    for (int k = 1; k < argc; ++k) {
+      const std::string flag = argv[k];
+      const bool has_value = k + 1 < argc;
+      if (flag == "--coverage" && has_value) {
+        args.dir = argv[++k];
+      } else if ((flag == "-o" || flag == "--output") && has_value) {
+        args.output = argv[++k];
+      } else if (flag == "--threads" && has_value) {
+        args.threads = std::atoi(argv[++k]);
+      } else if (flag == "--repeats" && has_value) {
+        args.repeats = std::atoi(argv[++k]);
+      } else {
+        std::fprintf(stderr,
+                     "sqgrasp-bench-plan: unknown or incomplete argument '%s'; use --coverage "
+                     "DIR [-o OUT.json] [--threads N] [--repeats R]\n",
+                     flag.c_str());
+        return 2;
+      }
+    }
+    return sqgrasp::bench::RunCoverage(args);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

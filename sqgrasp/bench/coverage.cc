@@ -1,0 +1,213 @@
+#include "sqgrasp/bench/coverage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sqgrasp/bench/statistics.h"
+#include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/atomic_file.h"
+#include "sqgrasp/perception/cloud_io.h"
+#include "sqgrasp/pipeline/planner.h"
+
+namespace sqgrasp::bench {
+namespace {
+
+using Json = nlohmann::json;
+
+// The rejection stages in the order PlanObjectGrasps checks them.
+std::vector<std::pair<const char*, int>> Stages(const GraspRejections& r) {
+  return {{"too_wide", r.too_wide},     {"too_narrow", r.too_narrow},
+          {"from_below", r.from_below}, {"table", r.table},
+          {"shallow", r.shallow},       {"contacts", r.contacts},
+          {"friction", r.friction},     {"models", r.models},
+          {"points", r.points},         {"unreachable", r.unreachable}};
+}
+
+// The last stage in check order that rejected anything: where the last
+// surviving hypotheses were removed. "none" when nothing was rejected.
+std::string LastStage(const GraspRejections& r) {
+  std::string last = "none";
+  for (const auto& [name, count] : Stages(r)) {
+    if (count > 0) last = name;
+  }
+  return last;
+}
+
+std::vector<std::string> SceneFiles(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (entry.is_regular_file() && (ext == ".pcd" || ext == ".ply")) {
+      files.push_back(entry.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
+
+double NarrowestHorizontalWidth(const Superquadric& model, const Plane& table, int directions) {
+  const Eigen::Vector3d n = table.normal();
+  // An orthonormal basis (a, b) of the table's plane.
+  const Eigen::Vector3d a = n.unitOrthogonal();
+  const Eigen::Vector3d b = n.cross(a);
+  double narrowest = std::numeric_limits<double>::infinity();
+  // Headings over a half turn: width(u) = width(−u).
+  for (int k = 0; k < directions; ++k) {
+    const double angle = kPi * k / directions;
+    const Eigen::Vector3d u = std::cos(angle) * a + std::sin(angle) * b;
+    narrowest = std::min(narrowest, model.Support(u) + model.Support(-u));
+  }
+  return narrowest;
+}
+
+int RunCoverage(const CoverageArgs& args) {
+  if (args.threads < 0 || args.repeats < 1) {
+    std::fprintf(stderr, "sqgrasp-bench-plan: --threads must be >= 0 and --repeats >= 1.\n");
+    return 2;
+  }
+  std::vector<std::string> files;
+  try {
+    files = SceneFiles(args.dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sqgrasp-bench-plan: --coverage '%s' is not a readable directory (%s).\n",
+                 args.dir.c_str(), e.what());
+    return 2;
+  }
+  if (files.empty()) {
+    std::fprintf(stderr, "sqgrasp-bench-plan: --coverage '%s' holds no .pcd or .ply scene.\n",
+                 args.dir.c_str());
+    return 2;
+  }
+  PlannerOptions options;
+  options.scene.num_threads = args.threads;
+  const Planner planner(options);
+
+  Json scenes = Json::array();
+  std::vector<double> plan_ms;
+  int objects_total = 0, hand_sized = 0, hand_sized_covered = 0;
+  std::map<std::string, int> rejections_uncovered, last_stage_uncovered;
+  for (const std::string& path : files) {
+    PointCloud cloud;
+    try {
+      cloud = ReadPointCloud(path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "sqgrasp-bench-plan: %s\n", e.what());
+      return 2;
+    }
+    cloud.labels.clear();  // evaluation data; the planner never reads it anyway
+    PlanResult plan;
+    std::vector<double> times;
+    for (int r = 0; r < args.repeats; ++r) {
+      plan = planner.Plan(cloud);
+      times.push_back(plan.total_ms);
+    }
+    const double scene_ms = Median(times);
+    plan_ms.push_back(scene_ms);
+    const std::optional<TableEstimate>& table = plan.scene.segmentation.table;
+    Json objects = Json::array();
+    for (std::size_t k = 0; k < plan.objects.size(); ++k) {
+      const SceneObjectFit& fit = plan.scene.objects[k];
+      const PlannedObject& planned = plan.objects[k];
+      Json object;
+      object["id"] = fit.label;
+      object["num_points"] = fit.num_points;
+      object["fitted"] = fit.fitted;
+      bool is_hand_sized = false;
+      if (fit.fitted && table) {
+        const Superquadric& sq = fit.fit.superquadric;
+        const Plane& plane = table->plane;
+        const double width = NarrowestHorizontalWidth(sq, plane);
+        const double bottom = plane.offset() - sq.Support(-plane.normal());
+        const double top = plane.offset() + sq.Support(plane.normal());
+        object["narrowest_width_m"] = width;
+        object["bottom_above_table_m"] = bottom;
+        object["top_above_table_m"] = top;
+        is_hand_sized = width >= args.hand_sized.min_width_m &&
+                        width <= args.hand_sized.max_width_m &&
+                        fit.num_points >= args.hand_sized.min_points;
+      }
+      object["hand_sized"] = is_hand_sized;
+      object["num_grasps"] = planned.num_grasps;
+      object["num_hypotheses"] = planned.num_hypotheses;
+      if (planned.num_grasps == 0) {
+        object["no_grasp_reason"] = planned.no_grasp_reason;
+        Json rejected;
+        for (const auto& [name, count] : Stages(planned.rejected)) rejected[name] = count;
+        object["rejected"] = rejected;
+        object["last_stage"] = LastStage(planned.rejected);
+      }
+      ++objects_total;
+      if (is_hand_sized) {
+        ++hand_sized;
+        if (planned.num_grasps > 0) {
+          ++hand_sized_covered;
+        } else {
+          for (const auto& [name, count] : Stages(planned.rejected)) {
+            rejections_uncovered[name] += count;
+          }
+          ++last_stage_uncovered[LastStage(planned.rejected)];
+        }
+      }
+      objects.push_back(object);
+    }
+    scenes.push_back({{"scene", std::filesystem::path(path).filename().string()},
+                      {"points", cloud.points.size()},
+                      {"table", table.has_value()},
+                      {"plan_ms", scene_ms},
+                      {"objects", objects}});
+    std::fprintf(stderr, "%s: %zu objects, %.1f ms\n",
+                 std::filesystem::path(path).filename().string().c_str(), plan.objects.size(),
+                 scene_ms);
+  }
+  Json doc;
+  doc["benchmark"] = "coverage";
+  doc["dir"] = args.dir;
+  doc["threads"] = args.threads;
+  doc["repeats"] = args.repeats;
+  doc["hand_sized_definition"] = {{"min_narrowest_width_m", args.hand_sized.min_width_m},
+                                  {"max_narrowest_width_m", args.hand_sized.max_width_m},
+                                  {"min_points", args.hand_sized.min_points}};
+  doc["scenes"] = scenes.size();
+  doc["objects"] = objects_total;
+  doc["hand_sized"] = hand_sized;
+  doc["hand_sized_with_grasp"] = hand_sized_covered;
+  doc["coverage"] = hand_sized > 0 ? static_cast<double>(hand_sized_covered) / hand_sized : 0.0;
+  doc["uncovered_rejections"] = rejections_uncovered;
+  doc["uncovered_last_stage"] = last_stage_uncovered;
+  doc["plan_ms"] = {{"median", Median(plan_ms)},
+                    {"p90", Quantile(plan_ms, 0.9)},
+                    {"max", *std::max_element(plan_ms.begin(), plan_ms.end())}};
+  doc["per_scene"] = scenes;
+  const std::string text = doc.dump(2) + "\n";
+  if (args.output.empty()) {
+    std::cout << text;
+  } else {
+    try {
+      WriteFileAtomically("sqgrasp-bench-plan", args.output, text);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+  }
+  std::fprintf(stderr,
+               "coverage: %d of %d hand-sized objects have a grasp (%.1f %%); plan time median "
+               "%.1f ms, p90 %.1f ms, max %.1f ms over %zu scenes\n",
+               hand_sized_covered, hand_sized, 100.0 * doc["coverage"].get<double>(),
+               Median(plan_ms), Quantile(plan_ms, 0.9),
+               *std::max_element(plan_ms.begin(), plan_ms.end()), plan_ms.size());
+  return 0;
+}
+
+}  // namespace sqgrasp::bench
