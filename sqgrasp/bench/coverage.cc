@@ -34,9 +34,11 @@ std::vector<std::pair<const char*, int>> Stages(const GraspRejections& r) {
 }
 
 // The last stage in check order that rejected anything: where the last
-// surviving hypotheses were removed. "none" when nothing was rejected.
+// surviving hypotheses were removed. "no_hypotheses" when nothing was
+// rejected: the object got no hypothesis at all (no_grasp_reason says why,
+// e.g. a model outside its silhouette).
 std::string LastStage(const GraspRejections& r) {
-  std::string last = "none";
+  std::string last = "no_hypotheses";
   for (const auto& [name, count] : Stages(r)) {
     if (count > 0) last = name;
   }

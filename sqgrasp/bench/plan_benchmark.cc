@@ -112,10 +112,18 @@ int main(int argc, char** argv) {
         args.dir = argv[++k];
       } else if ((flag == "-o" || flag == "--output") && has_value) {
         args.output = argv[++k];
-      } else if (flag == "--threads" && has_value) {
-        args.threads = std::atoi(argv[++k]);
-      } else if (flag == "--repeats" && has_value) {
-        args.repeats = std::atoi(argv[++k]);
+      } else if ((flag == "--threads" || flag == "--repeats") && has_value) {
+        const std::string value = argv[++k];
+        char* end = nullptr;
+        const long number = std::strtol(value.c_str(), &end, 10);
+        if (value.empty() || *end != '\0' || number < 0 || number > 1000) {
+          std::fprintf(stderr,
+                       "sqgrasp-bench-plan: %s is '%s'; pass a whole number from 0 to 1000 "
+                       "(--repeats: at least 1)\n",
+                       flag.c_str(), value.c_str());
+          return 2;
+        }
+        (flag == "--threads" ? args.threads : args.repeats) = static_cast<int>(number);
       } else {
         std::fprintf(stderr,
                      "sqgrasp-bench-plan: unknown or incomplete argument '%s'; use --coverage "

@@ -31,6 +31,7 @@ import dataclasses
 import json
 import math
 import os
+import tempfile
 import time
 
 import numpy as np
@@ -525,8 +526,27 @@ class ClutterRemoval:
         """Writes the last run()'s RESULTS.json (the bytes sqgrasp-sim -o writes)."""
         if self.last_results_json is None:
             raise ValueError("write_results(): nothing to write; call run() first")
-        with open(path, "w", encoding="utf-8") as out:
-            out.write(self.last_results_json)
+        # Atomically, as the CLI writes it: a temporary file beside the target,
+        # then a rename, so a failure leaves no half-written file.
+        path = os.fspath(path)
+        directory = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(directory):
+            raise ValueError(f"write_results(): the directory of '{path}' does not exist; "
+                             "create it or pass another path")
+        temporary = None
+        try:
+            with tempfile.NamedTemporaryFile("w", encoding="utf-8", dir=directory,
+                                             prefix=".results-", delete=False) as out:
+                temporary = out.name
+                out.write(self.last_results_json)
+            os.replace(temporary, path)
+            temporary = None
+        except OSError as error:
+            raise ValueError(f"write_results(): cannot write '{path}' ({error.strerror}); "
+                             "check the path and its permissions") from error
+        finally:
+            if temporary is not None and os.path.exists(temporary):
+                os.remove(temporary)
 
     def __repr__(self):
         return (

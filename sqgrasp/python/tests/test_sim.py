@@ -112,6 +112,9 @@ def test_two_round_pile_with_a_tiny_python_planner(tmp_path):
             assert a["grasp"]["score"] == 1.0
     env.write_results(tmp_path / "RESULTS.json")
     assert json.loads((tmp_path / "RESULTS.json").read_text()) == doc
+    with pytest.raises(ValueError, match="does not exist"):
+        env.write_results(tmp_path / "missing" / "RESULTS.json")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["RESULTS.json"]  # no temporary left
 
 
 def test_run_with_the_builtin_planner_equals_sqgrasp_sim(tmp_path, bin_dir):
