@@ -23,6 +23,8 @@ readonly PACKAGES=(
   libbenchmark-dev
   libceres-dev
   libtbb-dev
+  # grasp/: GJK/MPR for the exact gripper-superquadric collision test.
+  libccd-dev
   # sim/: Embree 3 (depth views), MuJoCo 2.2.2, TinyXML (object.urdf; also
   # pulled in by liburdfdom-dev), qhull (merging convex parts; also pulled in
   # by libmujoco-dev), gnuplot (the success plot).

@@ -876,6 +876,8 @@ TEST_F(CliTest, PlanWithARobotKeepsOnlyExecutableGraspsAndScoresTheirReach) {
   ExpectUsageError({"plan", input, "--robot", "ur5e", "--robot-base", "0", "0", "0", "1", "0", "0",
                     "0", "--reach", "ur5.sqrm"},
                    "is for ur5");
+  ExpectUsageError({"plan", input, "--grasp-budget-ms", "-1"}, "--grasp-budget-ms is -1");
+  ExpectUsageError({"plan", input, "--grasp-budget-ms", "inf"}, "--grasp-budget-ms");
 }
 
 TEST_F(CliTest, PlanWithThePandaKeepsGraspsItsIkReaches) {

@@ -12,6 +12,7 @@
 #include "sqgrasp/apps/cli_io.h"
 #include "sqgrasp/apps/commands.h"
 #include "sqgrasp/apps/scene_args.h"
+#include "sqgrasp/common/format.h"
 #include "sqgrasp/grasp/gripper.h"
 #include "sqgrasp/pipeline/plan_output.h"
 #include "sqgrasp/pipeline/planner.h"
@@ -32,6 +33,7 @@ struct PlanArgs {
   double friction = 0.5;
   std::string score = "normalized";
   int threads = 0;
+  double grasp_budget_ms = 50.0;
   std::string robot;
   std::vector<double> robot_base;
   std::string reach;
@@ -58,6 +60,11 @@ PlannerOptions BuildPlannerOptions(const PlanArgs& args) {
   options.top_per_object = args.top;
   options.scene.num_threads = args.threads;
   options.grasp.friction_coefficient = args.friction;
+  if (!(args.grasp_budget_ms >= 0.0 && args.grasp_budget_ms <= 1e6)) {
+    throw UsageError("--grasp-budget-ms is " + FormatNumber(args.grasp_budget_ms) +
+                     "; give milliseconds in [0, 1e6] (0: no budget)");
+  }
+  options.grasp_budget_ms = args.grasp_budget_ms;
   if (args.score == "normalized") {
     options.grasp.formula = ScoreFormula::kNormalized;
   } else if (args.score == "thesis") {
@@ -166,6 +173,12 @@ Command AddPlanCommand(CLI::App& app) {
       ->type_name("normalized|thesis")
       ->capture_default_str();
   plan->add_option("--threads", args->threads, "Threads for the objects (0: all cores).")
+      ->capture_default_str();
+  plan->add_option("--grasp-budget-ms", args->grasp_budget_ms,
+                   "Wall-time budget of the grasp stage (after fitting): hypotheses are tried "
+                   "best first and those not started when it runs out are skipped (each "
+                   "object's hypotheses_skipped); 0: no budget.")
+      ->type_name("MS")
       ->capture_default_str();
   plan->add_option("--robot", args->robot,
                    "Keep only grasps the arm can execute: IK with joint limits, self-collision, "

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <iostream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -57,6 +59,40 @@ std::vector<std::string> SceneFiles(const std::string& dir) {
   return files;
 }
 
+// Applies one `--set KEY=VALUE`; false (with a message) for an unknown key
+// or a value that is not a number.
+bool SetOption(const std::string& key, const std::string& value, PlannerOptions* options) {
+  char* end = nullptr;
+  const double number = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || !std::isfinite(number)) {
+    std::fprintf(stderr, "sqgrasp-bench-plan: --set %s=%s: the value is not a number.\n",
+                 key.c_str(), value.c_str());
+    return false;
+  }
+  GraspOptions& grasp = options->grasp;
+  if (key == "grasp_budget_ms") {
+    options->grasp_budget_ms = number;
+  } else if (key == "exact_collision") {
+    grasp.exact_collision = number != 0.0;
+  } else if (key == "free_space_margin_m") {
+    grasp.free_space_margin_m = number;
+  } else if (key == "neighbour_clearance_m") {
+    grasp.neighbour_clearance_m = number;
+  } else if (key == "extra_heights") {
+    grasp.extra_heights = static_cast<int>(number);
+  } else if (key == "sampled_headings") {
+    grasp.sampled_headings = static_cast<int>(number);
+  } else {
+    std::fprintf(stderr,
+                 "sqgrasp-bench-plan: --set %s: unknown option; use grasp_budget_ms, "
+                 "exact_collision, free_space_margin_m, neighbour_clearance_m, extra_heights or "
+                 "sampled_headings.\n",
+                 key.c_str());
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 double NarrowestHorizontalWidth(const Superquadric& model, const Plane& table, int directions) {
@@ -94,10 +130,22 @@ int RunCoverage(const CoverageArgs& args) {
   }
   PlannerOptions options;
   options.scene.num_threads = args.threads;
-  const Planner planner(options);
+  Json set = Json::object();
+  for (const auto& [key, value] : args.set) {
+    if (!SetOption(key, value, &options)) return 2;
+    set[key] = value;
+  }
+  std::optional<Planner> planner;
+  try {
+    planner.emplace(options);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "sqgrasp-bench-plan: --set: %s\n", e.what());
+    return 2;
+  }
 
   Json scenes = Json::array();
-  std::vector<double> plan_ms;
+  std::vector<double> plan_ms, grasp_ms;
+  int skipped_total = 0;
   int objects_total = 0, hand_sized = 0, hand_sized_covered = 0;
   std::map<std::string, int> rejections_uncovered, last_stage_uncovered;
   for (const std::string& path : files) {
@@ -110,13 +158,16 @@ int RunCoverage(const CoverageArgs& args) {
     }
     cloud.labels.clear();  // evaluation data; the planner never reads it anyway
     PlanResult plan;
-    std::vector<double> times;
+    std::vector<double> times, grasp_times;
     for (int r = 0; r < args.repeats; ++r) {
-      plan = planner.Plan(cloud);
+      plan = planner->Plan(cloud);
       times.push_back(plan.total_ms);
+      grasp_times.push_back(plan.grasps_ms);
     }
     const double scene_ms = Median(times);
     plan_ms.push_back(scene_ms);
+    grasp_ms.push_back(Median(grasp_times));
+    skipped_total += plan.num_skipped;
     const std::optional<TableEstimate>& table = plan.scene.segmentation.table;
     Json objects = Json::array();
     for (std::size_t k = 0; k < plan.objects.size(); ++k) {
@@ -143,6 +194,7 @@ int RunCoverage(const CoverageArgs& args) {
       object["hand_sized"] = is_hand_sized;
       object["num_grasps"] = planned.num_grasps;
       object["num_hypotheses"] = planned.num_hypotheses;
+      object["hypotheses_skipped"] = planned.num_skipped;
       if (planned.num_grasps == 0) {
         object["no_grasp_reason"] = planned.no_grasp_reason;
         Json rejected;
@@ -168,6 +220,7 @@ int RunCoverage(const CoverageArgs& args) {
                       {"points", cloud.points.size()},
                       {"table", table.has_value()},
                       {"plan_ms", scene_ms},
+                      {"grasp_stage_ms", grasp_ms.back()},
                       {"objects", objects}});
     std::fprintf(stderr, "%s: %zu objects, %.1f ms\n",
                  std::filesystem::path(path).filename().string().c_str(), plan.objects.size(),
@@ -191,6 +244,11 @@ int RunCoverage(const CoverageArgs& args) {
   doc["plan_ms"] = {{"median", Median(plan_ms)},
                     {"p90", Quantile(plan_ms, 0.9)},
                     {"max", *std::max_element(plan_ms.begin(), plan_ms.end())}};
+  doc["grasp_stage_ms"] = {{"median", Median(grasp_ms)},
+                           {"p90", Quantile(grasp_ms, 0.9)},
+                           {"max", *std::max_element(grasp_ms.begin(), grasp_ms.end())}};
+  doc["hypotheses_skipped"] = skipped_total;
+  doc["set"] = set;
   doc["per_scene"] = scenes;
   const std::string text = doc.dump(2) + "\n";
   if (args.output.empty()) {

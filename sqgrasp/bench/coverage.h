@@ -5,6 +5,8 @@
 
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "sqgrasp/geometry/plane.h"
 #include "sqgrasp/geometry/superquadric.h"
@@ -31,6 +33,10 @@ struct CoverageArgs {
   int threads = 2;     ///< the planner's threads (the budget is for two)
   int repeats = 3;     ///< timed plans per scene (the median is the scene's time)
   HandSized hand_sized;
+  /// Planner options changed from the defaults, for ablations (`--set
+  /// KEY=VALUE`): grasp_budget_ms, exact_collision (0/1),
+  /// free_space_margin_m, extra_heights, sampled_headings.
+  std::vector<std::pair<std::string, std::string>> set;
 };
 
 /// Runs the benchmark; returns the process exit code (2 for bad arguments or

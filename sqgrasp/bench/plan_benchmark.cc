@@ -99,8 +99,9 @@ BENCHMARK(BM_Plan)
 }  // namespace
 }  // namespace sqgrasp
 
-// `--coverage DIR [-o OUT.json] [--threads N] [--repeats R]` runs the coverage
-// benchmark (coverage.h) instead of the Google Benchmark suite.
+// `--coverage DIR [-o OUT.json] [--threads N] [--repeats R] [--set KEY=VALUE]...`
+// runs the coverage benchmark (coverage.h) instead of the Google Benchmark
+// suite.
 int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) != "--coverage") continue;
@@ -112,6 +113,14 @@ int main(int argc, char** argv) {
         args.dir = argv[++k];
       } else if ((flag == "-o" || flag == "--output") && has_value) {
         args.output = argv[++k];
+      } else if (flag == "--set" && has_value) {
+        const std::string pair = argv[++k];
+        const std::size_t eq = pair.find('=');
+        if (eq == std::string::npos || eq == 0) {
+          std::fprintf(stderr, "sqgrasp-bench-plan: --set '%s': use KEY=VALUE\n", pair.c_str());
+          return 2;
+        }
+        args.set.emplace_back(pair.substr(0, eq), pair.substr(eq + 1));
       } else if ((flag == "--threads" || flag == "--repeats") && has_value) {
         const std::string value = argv[++k];
         char* end = nullptr;
@@ -127,7 +136,7 @@ int main(int argc, char** argv) {
       } else {
         std::fprintf(stderr,
                      "sqgrasp-bench-plan: unknown or incomplete argument '%s'; use --coverage "
-                     "DIR [-o OUT.json] [--threads N] [--repeats R]\n",
+                     "DIR [-o OUT.json] [--threads N] [--repeats R] [--set KEY=VALUE]...\n",
                      flag.c_str());
         return 2;
       }

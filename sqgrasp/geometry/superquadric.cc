@@ -175,6 +175,33 @@ double Superquadric::SupportO(const Eigen::Vector3d& u_O) const {
   return SuperellipsoidSupportO(semi_axes_, e1_, e2_, u_O);
 }
 
+Eigen::Vector3d Superquadric::SupportPointO(const Eigen::Vector3d& u_O) const {
+  // h(u) = N1(N2(a1 u1, a2 u2), a3 u3) with Lq norms N of the dual exponents;
+  // the support point is grad h. For N = (sum |v_i|^q)^(1/q), dN/dv_i =
+  // sign(v_i) (|v_i| / N)^(q − 1); in log space, as the support function.
+  const Eigen::Vector3d& a = semi_axes_;
+  const double q2 = DualExponent(e2_), q1 = DualExponent(e1_);
+  const double lx = LogAbs(a.x() * u_O.x()), ly = LogAbs(a.y() * u_O.y());
+  const double lz = LogAbs(a.z() * u_O.z());
+  const double lw = LogLqNorm(lx, ly, q2);
+  const double lh = LogLqNorm(lw, lz, q1);
+  // (|v| / N)^(q − 1), 0 for v = 0; for q = infinity 1 on the largest part.
+  const auto weight = [](double log_v, double log_norm, double q) {
+    if (!std::isfinite(log_v)) return 0.0;
+    if (!std::isfinite(q)) return log_v >= log_norm - 1e-12 ? 1.0 : 0.0;
+    return std::exp((q - 1.0) * (log_v - log_norm));
+  };
+  const auto sign = [](double x) { return x < 0.0 ? -1.0 : 1.0; };
+  const double dh_dw = weight(lw, lh, q1);
+  return Eigen::Vector3d(a.x() * sign(u_O.x()) * dh_dw * weight(lx, lw, q2),
+                         a.y() * sign(u_O.y()) * dh_dw * weight(ly, lw, q2),
+                         a.z() * sign(u_O.z()) * weight(lz, lh, q1));
+}
+
+Eigen::Vector3d Superquadric::SupportPoint(const Eigen::Vector3d& u_W) const {
+  return X_WO_ * SupportPointO(X_WO_.linear().transpose() * u_W);
+}
+
 double Superquadric::Support(const Eigen::Vector3d& u_W) const {
   return u_W.dot(center_W()) + SupportO(X_WO_.linear().transpose() * u_W);
 }

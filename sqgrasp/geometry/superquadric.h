@@ -80,6 +80,13 @@ class Superquadric {
   double SupportO(const Eigen::Vector3d& u_O) const;
   /// Support function in W: max over the solid of u·p_W.
   double Support(const Eigen::Vector3d& u_W) const;
+  /// A point of the solid where the support is attained (u·p = SupportO(u)):
+  /// the gradient of the support function, in closed form (for e = 2 a
+  /// vertex; on a flat face of a box-like shape, e near 0.1, its centre's
+  /// neighbourhood). What GJK-type collision tests need. Metres, in O.
+  Eigen::Vector3d SupportPointO(const Eigen::Vector3d& u_O) const;
+  /// The same in W.
+  Eigen::Vector3d SupportPoint(const Eigen::Vector3d& u_W) const;
 
   /// Closed-form volume, m^3: 2 a1 a2 a3 e1 e2 B(e1/2 + 1, e1) B(e2/2, e2/2)
   /// (Jaklič, Leonardis & Solina 2000, eq. 2.60).

@@ -180,6 +180,29 @@ TEST(Superquadric, SupportMatchesMaximumOverSurfaceSamples) {
   }
 }
 
+TEST(Superquadric, SupportPointAttainsTheSupportOnTheSurface) {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> gauss;
+  for (int shape = 0; shape < 200; ++shape) {
+    const Superquadric sq = RandomSuperquadric(rng);
+    const Vector3d u = Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
+    const Vector3d p = sq.SupportPoint(u);
+    const double scale = sq.semi_axes().maxCoeff();
+    // It attains the support and lies on the surface (F = 1).
+    EXPECT_NEAR(u.dot(p), sq.Support(u), 1e-9 * scale) << "e1 " << sq.e1() << " e2 " << sq.e2();
+    EXPECT_NEAR(sq.InsideOutside(p), 1.0, 1e-6) << "e1 " << sq.e1() << " e2 " << sq.e2();
+    // Scale-invariant in u.
+    EXPECT_LT((sq.SupportPoint(3.0 * u) - p).norm(), 1e-12);
+  }
+  // Along the axes: the face centres of a box-like shape, the vertices of an
+  // octahedral one (e = 2).
+  const Superquadric box(Vector3d(0.02, 0.03, 0.05), 0.1, 0.1);
+  EXPECT_LT((box.SupportPointO(Vector3d(0, 0, 1)) - Vector3d(0, 0, 0.05)).norm(), 1e-12);
+  const Superquadric octahedron(Vector3d(0.02, 0.03, 0.05), 2.0, 2.0);
+  EXPECT_LT((octahedron.SupportPointO(Vector3d(0.1, -1, 0.2)) - Vector3d(0, -0.03, 0)).norm(),
+            1e-12);
+}
+
 TEST(Superquadric, StableForFarPointsNearCentreAndSmallExponents) {
   const Superquadric sq(Vector3d(0.02, 0.05, 0.1), kMinExponent, kMinExponent);
   for (const Vector3d& p : {Vector3d(1e6, -1e6, 1e6), Vector3d(1e-200, 0, 0), Vector3d(0, 0, 0),

@@ -1,8 +1,14 @@
 #include "sqgrasp/grasp/collision_world.h"
 
+#include <ccd/ccd.h>
+
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "sqgrasp/common/format.h"
 #include "sqgrasp/common/parallel.h"
@@ -20,6 +26,72 @@ constexpr int kMaxModelSamples = 100'000;
 // Points farther than this from the origin are refused (they would overflow
 // the grid's float coordinates and cell indices).
 constexpr double kMaxCoordinateM = 1e4;
+// The free-space map: direction bins of this size (gnomonic units, about
+// radians near the view's centre; 2 pixels of a 640 × 480 Kinect view) over
+// directions within acos(kMinCosine), about 78 degrees, of the mean one.
+constexpr double kViewBin = 0.003;
+constexpr double kMinCosine = 0.2;
+// An overlap whose deepest point is exempt (free space, or inside the
+// grasped object's model) is checked further on a grid of the box's points
+// this far apart at most (and at most this many steps per axis).
+constexpr double kOverlapGridM = 0.01;
+constexpr int kMaxOverlapGrid = 40;
+
+// The exact test: libccd's GJK (intersection) and MPR (the deepest point)
+// on support points, the box's from its corners, the superquadric's in
+// closed form (Superquadric::SupportPoint). A well-kept library for the
+// convex-set iterations; only the support functions are ours.
+struct CcdBox {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d centre;
+  Eigen::Vector3d half_extents;
+};
+
+Eigen::Vector3d FromCcd(const ccd_vec3_t* v) { return Eigen::Vector3d(v->v[0], v->v[1], v->v[2]); }
+
+void ToCcd(const Eigen::Vector3d& p, ccd_vec3_t* v) {
+  v->v[0] = p.x();
+  v->v[1] = p.y();
+  v->v[2] = p.z();
+}
+
+void BoxSupport(const void* object, const ccd_vec3_t* dir, ccd_vec3_t* out) {
+  const CcdBox& box = *static_cast<const CcdBox*>(object);
+  const Eigen::Vector3d d_B = box.R.transpose() * FromCcd(dir);
+  const Eigen::Vector3d corner_B(std::copysign(box.half_extents.x(), d_B.x()),
+                                 std::copysign(box.half_extents.y(), d_B.y()),
+                                 std::copysign(box.half_extents.z(), d_B.z()));
+  ToCcd(box.centre + box.R * corner_B, out);
+}
+
+void BoxCentre(const void* object, ccd_vec3_t* out) {
+  ToCcd(static_cast<const CcdBox*>(object)->centre, out);
+}
+
+void SuperquadricSupport(const void* object, const ccd_vec3_t* dir, ccd_vec3_t* out) {
+  ToCcd(static_cast<const Superquadric*>(object)->SupportPoint(FromCcd(dir)), out);
+}
+
+void SuperquadricCentre(const void* object, ccd_vec3_t* out) {
+  ToCcd(static_cast<const Superquadric*>(object)->center_W(), out);
+}
+
+// The deepest point of the overlap of the box and the superquadric, or
+// std::nullopt when they are apart.
+std::optional<Eigen::Vector3d> Overlap(const CcdBox& box, const Superquadric& sq) {
+  ccd_t ccd;
+  CCD_INIT(&ccd);
+  ccd.support1 = BoxSupport;
+  ccd.support2 = SuperquadricSupport;
+  ccd.center1 = BoxCentre;
+  ccd.center2 = SuperquadricCentre;
+  ccd.max_iterations = 200;
+  ccd.mpr_tolerance = 1e-7;
+  ccd_real_t depth = 0.0;
+  ccd_vec3_t dir, pos;
+  if (ccdMPRPenetration(&box, &sq, &ccd, &depth, &dir, &pos) != 0) return std::nullopt;
+  return FromCcd(&pos);
+}
 
 // Surface samples of every model, in parallel; the spacing doubles until
 // the count is bounded (models of a metre or more).
@@ -44,8 +116,17 @@ std::vector<std::vector<Eigen::Vector3d>> SampleModels(const std::vector<Superqu
 CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& table,
                                const std::vector<Eigen::Vector3d>& observed_points_W,
                                const Eigen::Vector3d& sensor_origin_W,
-                               double model_sample_spacing_m, int num_threads)
-    : objects_(std::move(objects)), table_(table), sensor_origin_W_(sensor_origin_W) {
+                               const CollisionWorldOptions& options)
+    : objects_(std::move(objects)),
+      table_(table),
+      sensor_origin_W_(sensor_origin_W),
+      exact_models_(options.exact_models) {
+  const double model_sample_spacing_m = options.model_sample_spacing_m;
+  const double free_space_margin_m = options.free_space_margin_m;
+  if (options.num_threads < 0) {
+    throw std::invalid_argument("CollisionWorld: num_threads is " +
+                                std::to_string(options.num_threads) + "; it must be >= 0.");
+  }
   if (!(model_sample_spacing_m >= 1e-3 && model_sample_spacing_m <= 0.05)) {
     throw std::invalid_argument("CollisionWorld: model_sample_spacing_m is " +
                                 FormatNumber(model_sample_spacing_m) +
@@ -53,6 +134,13 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
   }
   if (!sensor_origin_W.allFinite()) {
     throw std::invalid_argument("CollisionWorld: the sensor origin is not finite.");
+  }
+  if (!std::isfinite(free_space_margin_m)) {
+    throw std::invalid_argument("CollisionWorld: free_space_margin_m is not finite.");
+  }
+  if (free_space_margin_m >= 0.0 && !options.view_points_W.empty()) {
+    free_space_margin_m_ = free_space_margin_m;
+    BuildFreeSpace(options.view_points_W);
   }
   std::vector<Eigen::Vector3f> all;
   std::vector<int> owner;
@@ -74,15 +162,91 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
     object_radius_.push_back(sq.semi_axes().norm());
   }
   const std::vector<std::vector<Eigen::Vector3d>> samples =
-      SampleModels(objects_, model_sample_spacing_m, num_threads);
+      exact_models_ ? std::vector<std::vector<Eigen::Vector3d>>(objects_.size())
+                    : SampleModels(objects_, model_sample_spacing_m, options.num_threads);
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     for (const Eigen::Vector3d& p : samples[k]) {
+      if (InObservedFreeSpace(p)) {
+        ++num_free_space_samples_;
+        continue;
+      }
       all.push_back(p.cast<float>());
       owner.push_back(static_cast<int>(k));
+      ++num_model_;
     }
-    num_model_ += static_cast<int>(samples[k].size());
   }
   if (!all.empty()) BuildGrid(all, owner);
+}
+
+void CollisionWorld::BuildFreeSpace(Span<const Eigen::Vector3d> view_points_W) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : view_points_W) {
+    const Eigen::Vector3d d = p - sensor_origin_W_;
+    const double range = d.norm();
+    if (p.allFinite() && range > 1e-6 && range < kMaxCoordinateM) sum += d / range;
+  }
+  if (!(sum.norm() > 1e-9)) return;
+  view_r_ = sum.normalized();
+  view_e1_ = view_r_.unitOrthogonal();
+  view_e2_ = view_r_.cross(view_e1_);
+  // Gnomonic coordinates of every direction within about 78 degrees of the
+  // mean one; first their bounds.
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  std::vector<std::pair<Eigen::Vector2d, float>> q_range;  // gnomonic x, y and the range
+  q_range.reserve(view_points_W.size());
+  for (const Eigen::Vector3d& p : view_points_W) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3d d = p - sensor_origin_W_;
+    const double range = d.norm(), along = d.dot(view_r_);
+    if (!(range < kMaxCoordinateM) || !(along > kMinCosine * range)) continue;
+    const Eigen::Vector2d q(d.dot(view_e1_) / along, d.dot(view_e2_) / along);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+    q_range.emplace_back(q, static_cast<float>(range));
+  }
+  if (q_range.empty()) return;
+  view_min_ = lo;
+  view_bin_ = kViewBin;
+  for (;;) {
+    view_dims_ =
+        ((hi - lo) / view_bin_).array().floor().cast<int>().matrix() + Eigen::Vector2i::Ones();
+    if (static_cast<long>(view_dims_.x()) * view_dims_.y() <= kMaxCells) break;
+    view_bin_ *= 1.5;
+  }
+  nearest_range_.assign(static_cast<std::size_t>(view_dims_.x()) * view_dims_.y(),
+                        std::numeric_limits<float>::infinity());
+  for (const auto& [q, range] : q_range) {
+    const Eigen::Vector2i c = ((q - view_min_) / view_bin_)
+                                  .array()
+                                  .floor()
+                                  .cast<int>()
+                                  .min(view_dims_.array() - 1)
+                                  .max(0)
+                                  .matrix();
+    float& nearest = nearest_range_[static_cast<std::size_t>(c.y()) * view_dims_.x() + c.x()];
+    nearest = std::min(nearest, range);
+  }
+}
+
+long CollisionWorld::FreeSpaceBin(const Eigen::Vector3d& p_W, double* range) const {
+  if (nearest_range_.empty()) return -1;
+  const Eigen::Vector3d d = p_W - sensor_origin_W_;
+  *range = d.norm();
+  const double along = d.dot(view_r_);
+  if (!(along > kMinCosine * *range)) return -1;
+  const Eigen::Vector2d q(d.dot(view_e1_) / along, d.dot(view_e2_) / along);
+  const Eigen::Vector2d c = (q - view_min_) / view_bin_;
+  if (!(c.x() >= 0.0 && c.y() >= 0.0 && c.x() < view_dims_.x() && c.y() < view_dims_.y())) {
+    return -1;
+  }
+  return static_cast<long>(c.y()) * view_dims_.x() + static_cast<long>(c.x());
+}
+
+bool CollisionWorld::InObservedFreeSpace(const Eigen::Vector3d& p_W) const {
+  double range = 0.0;
+  const long bin = FreeSpaceBin(p_W, &range);
+  return bin >= 0 && range < nearest_range_[bin] - free_space_margin_m_;
 }
 
 void CollisionWorld::BuildGrid(const std::vector<Eigen::Vector3f>& all,
@@ -128,7 +292,8 @@ void CollisionWorld::BuildGrid(const std::vector<Eigen::Vector3f>& all,
 CollisionWorld::BoxCount CollisionWorld::CountInBox(const Eigen::Isometry3d& X_WB,
                                                     const Eigen::Vector3d& half_extents,
                                                     double point_tolerance_m, int observed_limit,
-                                                    int ignore_model, bool count_observed) const {
+                                                    int ignore_model, bool count_observed,
+                                                    bool exclude_inside_ignored) const {
   BoxCount count;
   if (points_.empty()) return count;
   const Eigen::Matrix3d R = X_WB.linear();
@@ -159,7 +324,9 @@ CollisionWorld::BoxCount CollisionWorld::CountInBox(const Eigen::Isometry3d& X_W
         const Eigen::Vector3f a = q.cwiseAbs();
         const int owner = owner_[i];
         if (owner >= 0) {
-          if (owner != ignore_model && (a.array() <= h_model.array()).all()) {
+          if (owner != ignore_model && (a.array() <= h_model.array()).all() &&
+              !(exclude_inside_ignored && ignore_model >= 0 &&
+                objects_[ignore_model].InsideOutside(points_[i].cast<double>()) < 1.0)) {
             ++count.models;
             return count;
           }
@@ -173,17 +340,77 @@ CollisionWorld::BoxCount CollisionWorld::CountInBox(const Eigen::Isometry3d& X_W
 }
 
 bool CollisionWorld::BoxCornerInsideModel(const Eigen::Isometry3d& X_WB,
-                                          const Eigen::Vector3d& half_extents,
-                                          int ignore_model) const {
+                                          const Eigen::Vector3d& half_extents, int ignore_model,
+                                          bool exclude_inside_ignored) const {
   const double box_radius = half_extents.norm();
+  // Inside model k, and neither observed empty nor (if asked) inside the
+  // ignored model.
+  const auto blocked = [&](const Superquadric& sq, const Eigen::Vector3d& p_W) {
+    if (sq.InsideOutside(p_W) >= 1.0 || InObservedFreeSpace(p_W)) return false;
+    return !(exclude_inside_ignored && ignore_model >= 0 &&
+             objects_[ignore_model].InsideOutside(p_W) < 1.0);
+  };
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     if (static_cast<int>(k) == ignore_model) continue;
     const Superquadric& sq = objects_[k];
     if ((sq.center_W() - X_WB.translation()).norm() > box_radius + object_radius_[k]) continue;
-    if (sq.InsideOutside(X_WB.translation()) < 1.0) return true;
+    if (blocked(sq, X_WB.translation())) return true;
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3d sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
-      if (sq.InsideOutside(X_WB * sign.cwiseProduct(half_extents)) < 1.0) return true;
+      if (blocked(sq, X_WB * sign.cwiseProduct(half_extents))) return true;
+    }
+  }
+  return false;
+}
+
+bool CollisionWorld::BoxHitsModel(const Eigen::Isometry3d& X_WB,
+                                  const Eigen::Vector3d& half_extents, int ignore_model,
+                                  bool exclude_inside_ignored, int own_model,
+                                  double clearance_m) const {
+  if (!exact_models_) {
+    return CountInBox(X_WB, half_extents, 0.0, 0, ignore_model, false, exclude_inside_ignored)
+                   .models > 0 ||
+           BoxCornerInsideModel(X_WB, half_extents, ignore_model, exclude_inside_ignored);
+  }
+  const CcdBox own_box{X_WB.linear(), X_WB.translation(), half_extents};
+  const CcdBox grown_box{X_WB.linear(), X_WB.translation(),
+                         (half_extents.array() + std::max(0.0, clearance_m)).matrix()};
+  const double box_radius = grown_box.half_extents.norm();
+  // A point of an overlap counts unless the view shows it empty or (if
+  // asked) it lies inside the ignored model.
+  const auto blocked = [&](const Eigen::Vector3d& p_W) {
+    if (InObservedFreeSpace(p_W)) return false;
+    return !(exclude_inside_ignored && ignore_model >= 0 &&
+             objects_[ignore_model].InsideOutside(p_W) < 1.0);
+  };
+  for (std::size_t k = 0; k < objects_.size(); ++k) {
+    if (static_cast<int>(k) == ignore_model) continue;
+    const Superquadric& sq = objects_[k];
+    if ((sq.center_W() - own_box.centre).norm() > box_radius + object_radius_[k]) continue;
+    const CcdBox& box = static_cast<int>(k) == own_model ? own_box : grown_box;
+    const std::optional<Eigen::Vector3d> deepest = Overlap(box, sq);
+    if (!deepest) continue;
+    if (blocked(*deepest)) return true;
+    if (nearest_range_.empty() && !exclude_inside_ignored) continue;  // nothing could be exempt
+    // The deepest point is exempt; the rest of the overlap may not be:
+    // points of the box on a grid of at most kOverlapGridM inside the model
+    // must be exempt too.
+    const Eigen::Vector3i n = (2.0 * box.half_extents / kOverlapGridM)
+                                  .array()
+                                  .ceil()
+                                  .cast<int>()
+                                  .max(1)
+                                  .min(kMaxOverlapGrid)
+                                  .matrix();
+    for (int i = 0; i <= n.x(); ++i) {
+      for (int j = 0; j <= n.y(); ++j) {
+        for (int l = 0; l <= n.z(); ++l) {
+          const Eigen::Vector3d f(2.0 * i / n.x() - 1.0, 2.0 * j / n.y() - 1.0,
+                                  2.0 * l / n.z() - 1.0);
+          const Eigen::Vector3d p = X_WB * f.cwiseProduct(box.half_extents);
+          if (sq.InsideOutside(p) < 1.0 && blocked(p)) return true;
+        }
+      }
     }
   }
   return false;

@@ -48,6 +48,8 @@ const char* ToString(ClosingKind kind) {
       return "diagonal";
     case ClosingKind::kCircle:
       return "circle";
+    case ClosingKind::kSampled:
+      return "sampled";
   }
   return "unknown";
 }

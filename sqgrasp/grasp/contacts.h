@@ -12,6 +12,8 @@ enum class ClosingKind {
   kAxis,      ///< along a semi-axis: flat or smooth contacts (exponents <= 1)
   kDiagonal,  ///< eq. 5.9: the normal line through the centre, off the axes (exponent > 1)
   kCircle,    ///< a round cross-section (exponent 1, equal semi-axes): any angle
+  kSampled,   ///< a level line at a sampled heading, tried when the lines above give no
+              ///< grasp (GraspOptions::sampled_headings); antipodal within the friction cone
 };
 
 const char* ToString(ClosingKind kind);

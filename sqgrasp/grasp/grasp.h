@@ -62,6 +62,8 @@ struct GraspRejections {
 struct ObjectGrasps {
   std::vector<Grasp> grasps;
   int num_hypotheses = 0;
+  /// Hypotheses not tried because options.deadline had passed.
+  int num_skipped = 0;
   GraspRejections rejected;
   /// Empty when there are grasps; otherwise one line saying why not.
   std::string no_grasp_reason;

@@ -60,6 +60,16 @@ void GraspOptions::Validate() const {
           "it must be in [0, 0.5] m");
   Require(finite_in(level_lines_within_rad, 0.0, kHalfPi), "level_lines_within_rad",
           level_lines_within_rad, "it must be in [0, pi/2] rad");
+  Require(std::isfinite(free_space_margin_m) && free_space_margin_m <= 0.1, "free_space_margin_m",
+          free_space_margin_m, "it must be at most 0.1 m (negative: off)");
+  Require(sampled_headings >= 0 && sampled_headings <= 360, "sampled_headings", sampled_headings,
+          "it must be in [0, 360]");
+  Require(finite_in(neighbour_clearance_m, 0.0, 0.05), "neighbour_clearance_m",
+          neighbour_clearance_m, "it must be in [0, 0.05] m");
+  Require(finite_in(raised_object_min_m, 0.0, 1.0), "raised_object_min_m", raised_object_min_m,
+          "it must be in [0, 1] m");
+  Require(extra_heights >= 0 && extra_heights <= 20, "extra_heights", extra_heights,
+          "it must be in [0, 20]");
   Require(finite_in(fingertip_contact_margin_m, 0.0, 0.5), "fingertip_contact_margin_m",
           fingertip_contact_margin_m, "it must be in [0, 0.5] m");
   Require(finite_in(point_tolerance_m, 0.0, 0.05), "point_tolerance_m", point_tolerance_m,

@@ -3,8 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/sampling.h"
@@ -257,6 +260,99 @@ TEST(PlanObjectGrasps, LowBoxIsGraspedFromAbove) {
   EXPECT_THAT(flat.no_grasp_reason, HasSubstr("cannot reach the object"));
 }
 
+TEST(PlanObjectGrasps, ALowWideBoxFitsTheFingersOfEveryPreset) {
+  // 3 cm high and 1 cm narrower than the opening, 12 cm long: the pads
+  // overlap it by the required 1 cm while the fingertips clear the table,
+  // for every preset's real finger geometry.
+  for (const std::string& name : GripperPresetNames()) {
+    const GripperSpec gripper = GripperPreset(name);
+    const double across = gripper.max_opening_m - 0.01;
+    const Superquadric low = Standing(0.0, 0.0, {0.5 * across, 0.06, 0.015}, 0.1, 0.1);
+    const GraspOptions options;
+    const ObjectGrasps result = PlanObjectGrasps(World({low}), 0, gripper, options);
+    ASSERT_FALSE(result.grasps.empty()) << name << ": " << result.no_grasp_reason;
+    for (const Grasp& grasp : result.grasps) {
+      EXPECT_TRUE(test::GraspMeetsInvariants(grasp, low, kTable, gripper, options)) << name;
+      EXPECT_LT(std::abs(grasp.closing_W().y()), 0.5) << name;  // never along its 12 cm length
+    }
+    const Grasp& best = result.grasps.front();
+    EXPECT_GT(std::abs(best.closing_W().x()), 0.99) << name;  // across its 7-8 cm side
+    // One of them straight from above.
+    EXPECT_TRUE(std::any_of(result.grasps.begin(), result.grasps.end(), [](const Grasp& grasp) {
+      return std::acos(-grasp.approach_W().z()) < 1e-6;
+    })) << name;
+  }
+}
+
+TEST(PlanObjectGrasps, AnObjectStandingOnAnotherIsTakenClearOfIt) {
+  // A 2 cm high box standing on a 6 cm high one 12 cm wide: at the lowest
+  // height the fingertips would come down to the lower box's top (within
+  // the 5 mm neighbour clearance); one height up they clear it by 1 cm,
+  // the pads still overlapping the box by 1 cm.
+  Eigen::Isometry3d X_WT = Eigen::Isometry3d::Identity();
+  X_WT.translation() = Vector3d(0.0, 0.0, 0.07);
+  const Superquadric target({0.025, 0.025, 0.01}, 0.1, 0.1, X_WT);
+  const Superquadric below = Standing(0.0, 0.0, {0.06, 0.06, 0.03}, 0.1, 0.1);
+  const std::vector<Superquadric> objects = {target, below};
+  const GripperSpec gripper = GripperPreset("franka");
+  GraspOptions lowest_only;
+  lowest_only.extra_heights = 0;
+  lowest_only.sampled_headings = 0;
+  const ObjectGrasps blocked = PlanObjectGrasps(World(objects), 0, gripper, lowest_only);
+  EXPECT_TRUE(blocked.grasps.empty());
+  EXPECT_GT(blocked.rejected.models, 0);
+  const GraspOptions options;
+  const ObjectGrasps result = PlanObjectGrasps(World(objects), 0, gripper, options);
+  ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+  for (const Grasp& grasp : result.grasps) {
+    EXPECT_TRUE(test::GraspMeetsInvariants(grasp, target, kTable, gripper, options));
+    EXPECT_GT(grasp.X_WG.translation().z(), 0.07);  // higher than the lowest height
+    // No body corner within 5 mm of the box below.
+    for (const GripperBox& body : GripperBodies(gripper, grasp.width_m, 0.0)) {
+      for (int corner = 0; corner < 8; ++corner) {
+        const Vector3d sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+        const Vector3d p = grasp.X_WG * (body.center_G + sign.cwiseProduct(body.half_extents_m));
+        EXPECT_GT(below.SignedRadialDistance(p), 0.0) << "a body enters the box below";
+      }
+    }
+  }
+  // The same box on the table is not raised: no further heights are tried.
+  const Superquadric on_table = Standing(0.0, 0.0, {0.025, 0.025, 0.01}, 0.1, 0.1);
+  const ObjectGrasps flat = PlanObjectGrasps(World({on_table}), 0, gripper, options);
+  const ObjectGrasps flat_lowest = PlanObjectGrasps(World({on_table}), 0, gripper, lowest_only);
+  ASSERT_FALSE(flat.grasps.empty());
+  ASSERT_EQ(flat.grasps.size(), flat_lowest.grasps.size());
+  for (std::size_t k = 0; k < flat.grasps.size(); ++k) {
+    EXPECT_TRUE(flat.grasps[k].X_WG.isApprox(flat_lowest.grasps[k].X_WG, 1e-12));
+  }
+}
+
+TEST(PlanObjectGrasps, PastTheDeadlineOnlyTheBaseApproachesAreTried) {
+  const Superquadric can = Standing(0.0, 0.0, {0.03, 0.03, 0.06}, 0.5, 1.0);
+  const GripperSpec gripper = GripperPreset("franka");
+  const ObjectGrasps all = PlanObjectGrasps(World({can}), 0, gripper);
+  EXPECT_EQ(all.num_skipped, 0);
+  GraspOptions late;
+  late.deadline = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  const ObjectGrasps cut = PlanObjectGrasps(World({can}), 0, gripper, late);
+  EXPECT_EQ(cut.num_hypotheses, all.num_hypotheses);
+  // The base approach of each line (tilt 0) was tried, every tilted one skipped.
+  const int num_tilts =
+      2 * static_cast<int>(std::floor(late.tilt_range_rad / late.tilt_step_rad + 1e-9)) + 1;
+  const int num_lines =
+      (all.num_hypotheses - all.rejected.too_wide - all.rejected.too_narrow) / num_tilts;
+  EXPECT_EQ(cut.num_skipped, num_lines * (num_tilts - 1));
+  ASSERT_FALSE(cut.grasps.empty()) << cut.no_grasp_reason;
+  for (const Grasp& grasp : cut.grasps) EXPECT_EQ(grasp.tilt_rad, 0.0);
+  EXPECT_LT(cut.grasps.size(), all.grasps.size());
+  // Each is one the full search found as well (the same stages, a subset).
+  for (const Grasp& grasp : cut.grasps) {
+    EXPECT_TRUE(std::any_of(all.grasps.begin(), all.grasps.end(), [&](const Grasp& other) {
+      return (other.X_WG.matrix() - grasp.X_WG.matrix()).norm() < 1e-12;
+    }));
+  }
+}
+
 TEST(PlanObjectGrasps, ObjectsLowerThanTheFingertipClearanceCloseAheadOfTheTcp) {
   // A 12 mm die and a marker lying on the table (7 mm radius, 12 cm long):
   // with the fingertips 5 mm above the table the TCP, 1 cm behind them, is
@@ -315,9 +411,20 @@ TEST(PlanObjectGrasps, SlightlyTiltedLinesOfALyingObjectAreAlsoTriedLevel) {
   EXPECT_LT(std::abs(best.closing_W().z()), 1e-9);  // a level closing line
   GraspOptions exact_only;
   exact_only.level_lines_within_rad = 0.0;
+  exact_only.sampled_headings = 0;
   const ObjectGrasps without = PlanObjectGrasps(World({lying}), 0, gripper, exact_only);
   EXPECT_TRUE(without.grasps.empty());
   EXPECT_GT(without.rejected.shallow + without.rejected.table, 0);
+  // The fallback of level lines at sampled headings finds a level line too.
+  GraspOptions sampled_only = exact_only;
+  sampled_only.sampled_headings = GraspOptions{}.sampled_headings;
+  const ObjectGrasps sampled = PlanObjectGrasps(World({lying}), 0, gripper, sampled_only);
+  ASSERT_FALSE(sampled.grasps.empty()) << sampled.no_grasp_reason;
+  EXPECT_EQ(sampled.grasps.front().kind, ClosingKind::kSampled);
+  EXPECT_LT(std::abs(sampled.grasps.front().closing_W().z()), 1e-9);
+  for (const Grasp& grasp : sampled.grasps) {
+    EXPECT_TRUE(test::GraspMeetsInvariants(grasp, lying, kTable, gripper, sampled_only));
+  }
 }
 
 TEST(PlanObjectGrasps, NeverHoldsANeighbourBetweenTheFingers) {

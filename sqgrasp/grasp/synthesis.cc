@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/raycast.h"
 
 namespace sqgrasp::internal {
@@ -24,20 +25,12 @@ SynthesisContext MakeSynthesisContext(const CollisionWorld& world, int object_in
   Eigen::Vector3d toward_object_W = p_WO - home_W;
   toward_object_W =
       toward_object_W.norm() > 1e-9 ? Eigen::Vector3d(toward_object_W.normalized()) : preferred_W;
-  return SynthesisContext{world,
-                          object_index,
-                          sq,
-                          gripper,
-                          options,
-                          n_W,
-                          preferred_W,
-                          home_W,
-                          toward_object_W,
-                          p_WO,
-                          sq.X_WO().linear(),
-                          std::atan(options.friction_coefficient),
-                          sq.semi_axes().maxCoeff(),
-                          gripper.finger_depth_m - gripper.tcp_from_fingertip_m};
+  return SynthesisContext{world, object_index, sq, gripper, options, n_W, preferred_W, home_W,
+                          toward_object_W, p_WO, sq.X_WO().linear(),
+                          std::atan(options.friction_coefficient), sq.semi_axes().maxCoeff(),
+                          gripper.finger_depth_m - gripper.tcp_from_fingertip_m,
+                          // The bottom's height: the lowest point along n is −Support(−n).
+                          world.table().offset() - sq.Support(-n_W) > options.raised_object_min_m};
 }
 
 std::vector<ClosingLine> CandidateClosingLines(const SynthesisContext& context) {
@@ -57,6 +50,31 @@ std::vector<ClosingLine> CandidateClosingLines(const SynthesisContext& context) 
     // t = F(u)^(−e1/2).
     level.contact_O = std::pow(sq.InsideOutsideO(level_O), -0.5 * sq.e1()) * level_O;
     lines.push_back(level);
+  }
+  return lines;
+}
+
+std::vector<ClosingLine> SampledClosingLines(const SynthesisContext& context,
+                                             const std::vector<ClosingLine>& tried) {
+  const int n = context.options.sampled_headings;
+  std::vector<ClosingLine> lines;
+  if (n <= 0) return lines;
+  const Eigen::Vector3d e1_W = context.n_W.unitOrthogonal();
+  const Eigen::Vector3d e2_W = context.n_W.cross(e1_W);
+  const double step = kPi / n;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d u_W = std::cos(k * step) * e1_W + std::sin(k * step) * e2_W;
+    const Eigen::Vector3d u_O = context.R_WO.transpose() * u_W;
+    const bool near_tried = std::any_of(tried.begin(), tried.end(), [&](const ClosingLine& line) {
+      return std::abs(line.direction_O.dot(u_O)) > std::cos(0.5 * step);
+    });
+    if (near_tried) continue;
+    ClosingLine line;
+    line.kind = ClosingKind::kSampled;
+    line.direction_O = u_O;
+    // Along a ray from the centre F scales as t^(2/e1).
+    line.contact_O = std::pow(context.sq.InsideOutsideO(u_O), -0.5 * context.sq.e1()) * u_O;
+    lines.push_back(line);
   }
   return lines;
 }
@@ -139,6 +157,7 @@ Placement PlaceAlongApproach(const SynthesisContext& context, const LineFrame& f
   const double pad_overlap = std::min(options.min_pad_overlap_m, 0.5 * extent_along);
   const double s_max = extent_back + context.gripper.tcp_from_fingertip_m - pad_overlap;
   placement.shift_m = s;
+  placement.max_shift_m = s_max;
   if (!table_ok) {
     placement.status = Placement::Status::kTable;
   } else if (s > s_max) {
@@ -205,21 +224,21 @@ Collision GripperCollision(const SynthesisContext& context, const LineFrame& fra
   for (const GripperBox& body : frame.bodies) {
     Eigen::Isometry3d X_WB = X_WG;
     X_WB.translation() = X_WG * body.center_G;
-    const CollisionWorld::BoxCount count = world.CountInBox(
-        X_WB, body.half_extents_m, options.point_tolerance_m, options.max_points_in_body);
-    if (count.models > 0 || world.BoxCornerInsideModel(X_WB, body.half_extents_m)) {
+    if (world.BoxHitsModel(X_WB, body.half_extents_m, -1, false, context.object_index,
+                           options.neighbour_clearance_m)) {
       return Collision::kModel;
     }
+    const CollisionWorld::BoxCount count =
+        world.CountInBox(X_WB, body.half_extents_m, options.point_tolerance_m,
+                         options.max_points_in_body, -1, true, false);
     if (count.observed > options.max_points_in_body) return Collision::kPoints;
   }
   // Between the pads only this object may lie.
   Eigen::Isometry3d X_WR = X_WG;
   X_WR.translation() = X_WG * frame.closing_region.center_G;
   const Eigen::Vector3d& half_extents = frame.closing_region.half_extents_m;
-  const bool neighbour =
-      world.CountInBox(X_WR, half_extents, 0.0, 0, context.object_index, false).models > 0 ||
-      world.BoxCornerInsideModel(X_WR, half_extents, context.object_index);
-  return neighbour ? Collision::kModel : Collision::kNone;
+  return world.BoxHitsModel(X_WR, half_extents, context.object_index, true) ? Collision::kModel
+                                                                            : Collision::kNone;
 }
 
 GraspQuality GraspQualityOf(const SynthesisContext& context, const LineFrame& frame,

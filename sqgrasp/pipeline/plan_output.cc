@@ -133,6 +133,7 @@ Json PlannedObjectsJson(const PlanResult& plan, const Eigen::Isometry3d& X_WC) {
       object["fit"] = nullptr;
     }
     object["num_grasps"] = planned.num_grasps;
+    object["hypotheses_skipped"] = planned.num_skipped;
     object["no_grasp_reason"] =
         planned.num_grasps > 0 ? Json(nullptr) : Json(planned.no_grasp_reason);
     objects.push_back(object);
@@ -179,10 +180,13 @@ std::string PlanJson(const PlanResult& plan, const PlannerOptions& options,
   } else {
     document["pick_first"] = nullptr;
   }
-  document["timing_ms"] = {{"perception", plan.scene.perception_ms},
-                           {"fitting", plan.scene.fitting_ms},
-                           {"grasps", plan.grasps_ms},
-                           {"total", plan.total_ms}};
+  document["timing_ms"] = {
+      {"perception", plan.scene.perception_ms},
+      {"fitting", plan.scene.fitting_ms},
+      {"grasps", plan.grasps_ms},
+      {"total", plan.total_ms},
+      {"grasp_budget",
+       options.grasp_budget_ms > 0.0 ? Json(options.grasp_budget_ms) : Json(nullptr)}};
   return Text(document);
 }
 

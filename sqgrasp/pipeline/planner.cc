@@ -1,6 +1,7 @@
 #include "sqgrasp/pipeline/planner.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -64,8 +65,8 @@ std::vector<Eigen::Vector3d> ObstaclePoints(Span<const Eigen::Vector3d> points,
 // when the model's centre lies outside the object's silhouette (the fit does
 // not describe it), else the best top_per_object of PlanObjectGrasps().
 void PlanOneObject(const CollisionWorld& world, int model, const SceneObject& segment,
-                   const Eigen::Vector3d& sensor_origin, const PlannerOptions& options, int k,
-                   PlannedObject* out) {
+                   const Eigen::Vector3d& sensor_origin, const PlannerOptions& options,
+                   const GraspOptions& grasp_options, int k, PlannedObject* out) {
   if (options.max_centre_outside_silhouette_m >= 0.0) {
     const double outside = internal::CentreOutsideSilhouette(
         segment.cell_points, world.objects()[model].center_W(), sensor_origin);
@@ -79,9 +80,10 @@ void PlanOneObject(const CollisionWorld& world, int model, const SceneObject& se
       return;
     }
   }
-  ObjectGrasps grasps = PlanObjectGrasps(world, model, options.gripper, options.grasp);
+  ObjectGrasps grasps = PlanObjectGrasps(world, model, options.gripper, grasp_options);
   out->num_grasps = static_cast<int>(grasps.grasps.size());
   out->num_hypotheses = grasps.num_hypotheses;
+  out->num_skipped = grasps.num_skipped;
   out->rejected = grasps.rejected;
   out->no_grasp_reason = grasps.no_grasp_reason;
   if (options.top_per_object > 0 &&
@@ -131,6 +133,9 @@ void PlannerOptions::Validate() const {
   if (!std::isfinite(max_centre_outside_silhouette_m)) {
     fail("max_centre_outside_silhouette_m", max_centre_outside_silhouette_m,
          "it must be finite (negative: no check)");
+  }
+  if (!(grasp_budget_ms >= 0.0 && grasp_budget_ms <= 1e6)) {
+    fail("grasp_budget_ms", grasp_budget_ms, "it must be in [0, 1e6] ms (0: no budget)");
   }
   if (obstacle_min_points_per_cell < 1) {
     fail("obstacle_min_points_per_cell", obstacle_min_points_per_cell, "it must be >= 1");
@@ -206,17 +211,29 @@ PlanResult Planner::Plan(const CloudView& cloud) const {
     const GripperSpec& g = options_.gripper;
     const double thinnest =
         std::min({g.finger_width_m, g.finger_thickness_m, g.palm_size_m.minCoeff()});
-    const CollisionWorld world(
-        models, result.scene.segmentation.table->plane,
-        ObstaclePoints(points, result.scene.segmentation, options_), sensor_origin,
-        std::max(1e-3, std::min(options_.grasp.model_sample_spacing_m, 0.4 * thinnest)),
-        options_.scene.num_threads);
+    CollisionWorldOptions world_options;
+    world_options.exact_models = options_.grasp.exact_collision;
+    world_options.model_sample_spacing_m =
+        std::max(1e-3, std::min(options_.grasp.model_sample_spacing_m, 0.4 * thinnest));
+    world_options.num_threads = options_.scene.num_threads;
+    world_options.view_points_W = points;
+    world_options.free_space_margin_m = options_.grasp.free_space_margin_m;
+    const CollisionWorld world(models, result.scene.segmentation.table->plane,
+                               ObstaclePoints(points, result.scene.segmentation, options_),
+                               sensor_origin, world_options);
+    GraspOptions grasp_options = options_.grasp;
+    if (options_.grasp_budget_ms > 0.0) {
+      grasp_options.deadline =
+          fitted + std::chrono::duration_cast<Stopwatch::Clock::duration>(
+                       std::chrono::duration<double, std::milli>(options_.grasp_budget_ms));
+    }
     auto plan_one = [&](std::size_t k) {
       if (model_of[k] < 0) return;
       PlanOneObject(world, model_of[k], result.scene.segmentation.objects[k], sensor_origin,
-                    options_, static_cast<int>(k), &result.objects[k]);
+                    options_, grasp_options, static_cast<int>(k), &result.objects[k]);
     };
     ParallelForEach(fits.size(), options_.scene.num_threads, plan_one);
+    for (const PlannedObject& object : result.objects) result.num_skipped += object.num_skipped;
   }
   RankGrasps(&result);
   const Stopwatch::Clock::time_point done = Stopwatch::Clock::now();

@@ -36,6 +36,13 @@ struct PlannerOptions {
   /// piece, such as a cup's inner wall, fitted with a convex model lies
   /// beside it). Negative: no check. Metres.
   double max_centre_outside_silhouette_m = 0.01;
+  /// Wall-time budget of the grasp stage (collision world and every
+  /// object's hypotheses, after fitting), milliseconds: hypotheses are tried
+  /// best first and those not started when it has run out are skipped
+  /// (GraspOptions::deadline), so a busy scene gets fewer grasps, not a late
+  /// answer. 50 ms keeps a 640 × 480 scene within 100 ms on two threads.
+  /// 0: no budget.
+  double grasp_budget_ms = 50.0;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
@@ -53,6 +60,8 @@ struct PlannedObject {
   std::string no_grasp_reason;
   GraspRejections rejected;
   int num_hypotheses = 0;
+  /// Hypotheses skipped because the grasp stage's time budget ran out.
+  int num_skipped = 0;
 };
 
 /// One grasp in the overall ranking.
@@ -74,6 +83,8 @@ struct PlanResult {
   /// whole Plan() (perception + fitting + grasps).
   double grasps_ms = 0.0;
   double total_ms = 0.0;
+  /// Hypotheses skipped over all objects because grasp_budget_ms ran out.
+  int num_skipped = 0;
 
   const Grasp& RankedGraspAt(std::size_t rank) const {
     return objects[ranking[rank].object].grasps[ranking[rank].grasp];

@@ -144,6 +144,12 @@ void BindPipeline(py::module_& m) {
       .def_readwrite("point_tolerance_m", &GraspOptions::point_tolerance_m)
       .def_readwrite("max_points_in_body", &GraspOptions::max_points_in_body)
       .def_readwrite("model_sample_spacing_m", &GraspOptions::model_sample_spacing_m)
+      .def_readwrite("free_space_margin_m", &GraspOptions::free_space_margin_m)
+      .def_readwrite("exact_collision", &GraspOptions::exact_collision)
+      .def_readwrite("neighbour_clearance_m", &GraspOptions::neighbour_clearance_m)
+      .def_readwrite("extra_heights", &GraspOptions::extra_heights)
+      .def_readwrite("raised_object_min_m", &GraspOptions::raised_object_min_m)
+      .def_readwrite("sampled_headings", &GraspOptions::sampled_headings)
       .def_property(
           "formula",
           [](const GraspOptions& o) {
@@ -170,7 +176,8 @@ void BindPipeline(py::module_& m) {
       "Options of the whole planner (the CLI's defaults): scene (SceneOptions), gripper "
       "(GripperSpec), grasp (GraspOptions), top_per_object (0: all), the obstacle grid "
       "(obstacle_voxel_m, obstacle_margin_m, obstacle_min_height_m, "
-      "obstacle_min_points_per_cell) and max_centre_outside_silhouette_m.");
+      "obstacle_min_points_per_cell), max_centre_outside_silhouette_m and grasp_budget_ms "
+      "(the grasp stage's wall-time budget, 0: none).");
   DefOptionsInit<PlannerOptions>(planner_options, "PlannerOptions");
   planner_options.def_readwrite("scene", &PlannerOptions::scene)
       .def_readwrite("gripper", &PlannerOptions::gripper)
@@ -182,6 +189,7 @@ void BindPipeline(py::module_& m) {
       .def_readwrite("obstacle_min_points_per_cell", &PlannerOptions::obstacle_min_points_per_cell)
       .def_readwrite("max_centre_outside_silhouette_m",
                      &PlannerOptions::max_centre_outside_silhouette_m)
+      .def_readwrite("grasp_budget_ms", &PlannerOptions::grasp_budget_ms)
       .def("validate", &PlannerOptions::Validate);
 
   py::class_<PyPlanner, std::shared_ptr<PyPlanner>>(m, "_Planner")
@@ -225,7 +233,8 @@ void BindPipeline(py::module_& m) {
                             "objects); see PlanResult.objects for the model.")
       .def_readonly("num_grasps", &PlannedObject::num_grasps)
       .def_readonly("no_grasp_reason", &PlannedObject::no_grasp_reason)
-      .def_readonly("num_hypotheses", &PlannedObject::num_hypotheses);
+      .def_readonly("num_hypotheses", &PlannedObject::num_hypotheses)
+      .def_readonly("num_skipped", &PlannedObject::num_skipped);
 
   py::class_<PyPlan, std::shared_ptr<PyPlan>>(m, "PlanResult", kPlanResultDoc)
       .def_property_readonly(

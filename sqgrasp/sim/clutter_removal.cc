@@ -31,7 +31,13 @@ void ReplaceAll(std::string* text, const std::string& from, const std::string& t
 }  // namespace
 
 SimPlanner SqgraspPlanner() {
-  auto planner = std::make_shared<const Planner>(PlannerOptions());
+  // The defaults, but without the grasp stage's wall-time budget: a run is
+  // then the same on any machine and under any load (shards merge into the
+  // whole run, the Python run equals the CLI's). The budget cuts nothing on
+  // these views anyway (docs/sim.md).
+  PlannerOptions options;
+  options.grasp_budget_ms = 0.0;
+  auto planner = std::make_shared<const Planner>(options);
   return [planner](const PlannerInput& input) {
     const DepthView& view = *input.view;
     const PlanResult plan = planner->Plan(ViewCloud(view));

@@ -41,6 +41,7 @@ struct SynthesisContext {
   double cone_rad;                  ///< the friction cone's half angle, atan(μ)
   double largest_axis_m;            ///< the largest semi-axis
   double reach_past_tcp_m;          ///< how far the fingers reach past the TCP
+  bool raised;                      ///< the bottom is above raised_object_min_m
 };
 
 /// The context of object `object_index` of the world (options validated).
@@ -54,6 +55,13 @@ SynthesisContext MakeSynthesisContext(const CollisionWorld& world, int object_in
 /// into the table. A levelled line is not exactly antipodal on the model; the
 /// friction test of stage 4 decides.
 std::vector<ClosingLine> CandidateClosingLines(const SynthesisContext& context);
+
+/// Stage 1, fallback: level lines through the centre at
+/// options.sampled_headings headings about the table normal, skipping those
+/// within half a step of a line in `tried` (kind kSampled; contacts where the
+/// line meets the model).
+std::vector<ClosingLine> SampledClosingLines(const SynthesisContext& context,
+                                             const std::vector<ClosingLine>& tried);
 
 /// Stage 2, per closing line: what every approach about it shares.
 struct LineFrame {
@@ -93,6 +101,9 @@ struct Placement {
   enum class Status { kOk, kTable, kShallow };
   Status status = Status::kOk;
   double shift_m = 0.0;
+  /// The largest shift at which the pads still overlap the object by
+  /// min_pad_overlap_m (>= shift_m when the status is kOk).
+  double max_shift_m = 0.0;
   /// The object's extent along the approach, towards the gripper, from the
   /// centre's projection.
   double extent_back_m = 0.0;

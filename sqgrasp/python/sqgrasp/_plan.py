@@ -13,11 +13,13 @@ class PlanObject:
     superquadric: its model in the plan's output frame (a Superquadric, or None
     when it has none); fit: the fit result (None without a model); num_grasps:
     admissible grasps found before the cut to top_per_object; no_grasp_reason:
-    why there is none ('' when there are grasps); error: why it has no model.
+    why there is none ('' when there are grasps); num_skipped: hypotheses not
+    tried because the grasp stage's time budget ran out; error: why it has no
+    model.
     """
 
     __slots__ = ("id", "num_points", "superquadric", "fit", "num_grasps",
-                 "no_grasp_reason", "num_hypotheses", "error")
+                 "no_grasp_reason", "num_hypotheses", "num_skipped", "error")
 
     def __init__(self, scene_object, planned, model):
         self.id = int(scene_object.label)
@@ -27,6 +29,7 @@ class PlanObject:
         self.num_grasps = planned.num_grasps
         self.no_grasp_reason = planned.no_grasp_reason
         self.num_hypotheses = planned.num_hypotheses
+        self.num_skipped = planned.num_skipped
         self.error = scene_object.error
 
     def __repr__(self):
@@ -63,6 +66,9 @@ class Planner:
       friction        friction coefficient (contact normals within atan(mu))
       score           'normalized' or 'thesis'
       num_threads     threads for the objects (0: all cores)
+      grasp_budget_ms wall-time budget of the grasp stage, ms (default 50;
+                      0: none); hypotheses are tried best first and those not
+                      started when it runs out are skipped
       segmentation    a SegmentationOptions
       robot           a Robot (or bundled name 'ur5', 'ur5e', 'panda', or a
                       robot YAML): keep only grasps the arm can execute
@@ -77,7 +83,7 @@ class Planner:
 
     def __init__(self, options=None, *, gripper=None, top_per_object=None, friction=None,
                  score=None, num_threads=None, segmentation=None, robot=None,
-                 robot_base=None, reach=None):
+                 robot_base=None, reach=None, grasp_budget_ms=None):
         opts = merge_options(_sqgrasp.PlannerOptions, options, {}, "options")
         if gripper is not None:
             set_option(opts, "gripper", _resolve_gripper(gripper), "Planner")
@@ -86,6 +92,8 @@ class Planner:
             if opts.top_per_object < 0:
                 raise ValueError(f"top_per_object is {top_per_object}, pass 0 (all) or the "
                                  "number of grasps to keep per object")
+        if grasp_budget_ms is not None:
+            set_option(opts, "grasp_budget_ms", grasp_budget_ms, "Planner")
         grasp = opts.grasp
         if friction is not None:
             set_option(grasp, "friction_coefficient", friction, "Planner: friction")

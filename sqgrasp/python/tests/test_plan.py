@@ -38,10 +38,41 @@ def cloud(scene):
 
 
 def test_default_plan_equals_cli(bin_dir, tmp_path, scene, cloud):
-    result = sqgrasp.Planner().plan(cloud)
+    # Without the wall-time budget, so that a loaded machine cannot cut one
+    # of the two plans short (the budget's own test is below).
+    result = sqgrasp.Planner(grasp_budget_ms=0).plan(cloud)
     ours = json.loads(result.to_json())
     assert ours["frame"] == "camera" and len(ours["grasps"]) > 0
-    assert _without_timing(ours) == _without_timing(_cli_plan(bin_dir, tmp_path, scene))
+    assert ours["timing_ms"]["grasp_budget"] is None
+    assert all(obj["hypotheses_skipped"] == 0 for obj in ours["objects"])
+    cli = _cli_plan(bin_dir, tmp_path, scene, "--grasp-budget-ms", "0")
+    assert _without_timing(ours) == _without_timing(cli)
+
+
+def test_grasp_budget_and_new_grasp_options(cloud):
+    planner = sqgrasp.Planner()
+    assert planner.options.grasp_budget_ms == 50.0
+    grasp = planner.options.grasp
+    assert grasp.exact_collision is True
+    assert grasp.free_space_margin_m == pytest.approx(0.01)
+    assert (grasp.extra_heights, grasp.sampled_headings) == (3, 12)
+    document = json.loads(planner.plan(cloud).to_json())
+    assert document["timing_ms"]["grasp_budget"] == 50.0
+    # A budget of a nanosecond: only the base approaches are tried, the tilted
+    # ones are skipped, and an object left without a grasp says why.
+    tight = sqgrasp.Planner(grasp_budget_ms=1e-6).plan(cloud)
+    skipped = [obj.num_skipped for obj in tight.objects]
+    assert sum(skipped) > 0
+    assert [o["hypotheses_skipped"] for o in json.loads(tight.to_json())["objects"]] == skipped
+    for obj in tight.objects:
+        if obj.num_grasps == 0 and obj.num_skipped > 0:
+            assert "time budget ran out" in obj.no_grasp_reason
+    with pytest.raises(ValueError, match="grasp_budget_ms"):
+        sqgrasp.Planner(grasp_budget_ms=-1)
+    options = sqgrasp.PlannerOptions()
+    options.grasp.exact_collision = False
+    options.grasp.free_space_margin_m = -1.0
+    assert len(sqgrasp.Planner(options, grasp_budget_ms=0).plan(cloud)) > 0
 
 
 def test_options_and_world_frame_equal_cli(bin_dir, tmp_path, scene, cloud):
@@ -49,12 +80,14 @@ def test_options_and_world_frame_equal_cli(bin_dir, tmp_path, scene, cloud):
     X_WC = np.eye(4)
     X_WC[:3, :3] = np.diag([1.0, -1.0, -1.0])  # the quaternion (w, x, y, z) = (0, 1, 0, 0)
     X_WC[:3, 3] = [0.5, -0.2, 0.8]
-    planner = sqgrasp.Planner(gripper="robotiq-2f85", top_per_object=3, friction=0.4)
+    planner = sqgrasp.Planner(gripper="robotiq-2f85", top_per_object=3, friction=0.4,
+                              grasp_budget_ms=0)
     result = planner.plan(cloud, camera_pose=X_WC)
     assert result.frame == "world"
     ours = json.loads(result.to_json(top_overall=4))
     cli = _cli_plan(bin_dir, tmp_path, scene, "--gripper", "robotiq-2f85", "--top", "3",
-                    "--friction", "0.4", "--camera-pose", *pose_words, "--top-overall", "4")
+                    "--friction", "0.4", "--camera-pose", *pose_words, "--top-overall", "4",
+                    "--grasp-budget-ms", "0")
     assert _without_timing(ours) == _without_timing(cli)
 
 
@@ -65,8 +98,9 @@ def test_robot_filter_equals_cli(bin_dir, tmp_path, scene, cloud):
     X_WB = np.eye(4)
     X_WB[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]
     X_WB[:3, 3] = [0.0, 0.3, 1.0]
-    result = sqgrasp.Planner(robot="ur5", robot_base=X_WB).plan(cloud)
-    cli = _cli_plan(bin_dir, tmp_path, scene, "--robot", "ur5", "--robot-base", *base_words)
+    result = sqgrasp.Planner(robot="ur5", robot_base=X_WB, grasp_budget_ms=0).plan(cloud)
+    cli = _cli_plan(bin_dir, tmp_path, scene, "--robot", "ur5", "--robot-base", *base_words,
+                    "--grasp-budget-ms", "0")
     assert _without_timing(json.loads(result.to_json())) == _without_timing(cli)
 
 
@@ -100,7 +134,7 @@ def test_arrays_follow_the_ranking(cloud):
 
 
 def test_zero_copy_array_input_matches_cloud_input(cloud):
-    planner = sqgrasp.Planner()
+    planner = sqgrasp.Planner(grasp_budget_ms=0)  # two plans compared: no wall-time cut
     points = np.ascontiguousarray(cloud.points)
     from_array = planner.plan(points, sensor_origin=cloud.sensor_origin)
     unorganised = sqgrasp.PointCloud.from_points(points, sensor_origin=cloud.sensor_origin)
@@ -143,7 +177,7 @@ def test_planner_leaves_the_callers_options_alone(cloud):
 
 
 def test_plan_from_several_threads(cloud):
-    planner = sqgrasp.Planner(num_threads=1)
+    planner = sqgrasp.Planner(num_threads=1, grasp_budget_ms=0)  # compared: no wall-time cut
     expected = _without_timing(json.loads(planner.plan(cloud).to_json()))
     results = [None] * 3
 
