@@ -37,7 +37,8 @@ constexpr double kMinCosine = 0.2;
 constexpr double kOverlapGridM = 0.01;
 constexpr int kMaxOverlapGrid = 40;
 
-// The exact test: libccd's GJK (intersection) and MPR (the deepest point)
+// The exact test: libccd's Minkowski portal refinement (MPR, a GJK-type
+// method: whether they intersect and the deepest point of the overlap)
 // on support points, the box's from its corners, the superquadric's in
 // closed form (Superquadric::SupportPoint). A well-kept library for the
 // convex-set iterations; only the support functions are ours.
@@ -138,10 +139,6 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
   if (!std::isfinite(free_space_margin_m)) {
     throw std::invalid_argument("CollisionWorld: free_space_margin_m is not finite.");
   }
-  if (free_space_margin_m >= 0.0 && !options.view_points_W.empty()) {
-    free_space_margin_m_ = free_space_margin_m;
-    BuildFreeSpace(options.view_points_W);
-  }
   std::vector<Eigen::Vector3f> all;
   std::vector<int> owner;
   all.reserve(observed_points_W.size());
@@ -161,6 +158,10 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
     }
     object_radius_.push_back(sq.semi_axes().norm());
   }
+  if (free_space_margin_m >= 0.0 && !options.view_points_W.empty()) {
+    free_space_margin_m_ = free_space_margin_m;
+    BuildFreeSpace(options.view_points_W);
+  }
   const std::vector<std::vector<Eigen::Vector3d>> samples =
       exact_models_ ? std::vector<std::vector<Eigen::Vector3d>>(objects_.size())
                     : SampleModels(objects_, model_sample_spacing_m, options.num_threads);
@@ -179,31 +180,50 @@ CollisionWorld::CollisionWorld(std::vector<Superquadric> objects, const Plane& t
 }
 
 void CollisionWorld::BuildFreeSpace(Span<const Eigen::Vector3d> view_points_W) {
+  // Free space only matters inside the models (a point outside every model
+  // is no obstacle anyway): the map covers the directions of the models'
+  // bounding cubes, two bins wider, about the mean direction to them.
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : view_points_W) {
-    const Eigen::Vector3d d = p - sensor_origin_W_;
-    const double range = d.norm();
-    if (p.allFinite() && range > 1e-6 && range < kMaxCoordinateM) sum += d / range;
+  for (const Superquadric& sq : objects_) {
+    const Eigen::Vector3d d = sq.center_W() - sensor_origin_W_;
+    if (d.norm() > 1e-9) sum += d.normalized();
   }
   if (!(sum.norm() > 1e-9)) return;
   view_r_ = sum.normalized();
   view_e1_ = view_r_.unitOrthogonal();
   view_e2_ = view_r_.cross(view_e1_);
-  // Gnomonic coordinates of every direction within about 78 degrees of the
-  // mean one; first their bounds.
+  const auto gnomonic = [&](const Eigen::Vector3d& p, Eigen::Vector2d* q) {
+    const Eigen::Vector3d d = p - sensor_origin_W_;
+    const double along = d.dot(view_r_);
+    if (!(along > kMinCosine * d.norm())) return false;
+    *q = Eigen::Vector2d(d.dot(view_e1_) / along, d.dot(view_e2_) / along);
+    return true;
+  };
+  // The gnomonic projection maps segments to segments, so a cube wholly in
+  // front projects inside the box of its projected corners.
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
+  for (std::size_t k = 0; k < objects_.size(); ++k) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+      Eigen::Vector2d q;
+      if (!gnomonic(objects_[k].center_W() + object_radius_[k] * sign, &q)) {
+        return;  // a model reaches beside or behind the sensor: no map
+      }
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  }
+  if (!(lo.x() <= hi.x())) return;
+  lo -= Eigen::Vector2d::Constant(2.0 * kViewBin);
+  hi += Eigen::Vector2d::Constant(2.0 * kViewBin);
   std::vector<std::pair<Eigen::Vector2d, float>> q_range;  // gnomonic x, y and the range
-  q_range.reserve(view_points_W.size());
   for (const Eigen::Vector3d& p : view_points_W) {
-    if (!p.allFinite()) continue;
-    const Eigen::Vector3d d = p - sensor_origin_W_;
-    const double range = d.norm(), along = d.dot(view_r_);
-    if (!(range < kMaxCoordinateM) || !(along > kMinCosine * range)) continue;
-    const Eigen::Vector2d q(d.dot(view_e1_) / along, d.dot(view_e2_) / along);
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-    q_range.emplace_back(q, static_cast<float>(range));
+    Eigen::Vector2d q;
+    if (!p.allFinite() || !gnomonic(p, &q)) continue;
+    if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any()) continue;
+    const double range = (p - sensor_origin_W_).norm();
+    if (range < kMaxCoordinateM) q_range.emplace_back(q, static_cast<float>(range));
   }
   if (q_range.empty()) return;
   view_min_ = lo;

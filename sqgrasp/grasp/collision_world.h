@@ -11,7 +11,7 @@ namespace sqgrasp {
 
 /// How a CollisionWorld judges the gripper's boxes against the models.
 struct CollisionWorldOptions {
-  /// true: exactly, by GJK/MPR (libccd) on each superquadric's closed-form
+  /// true: exactly, by MPR (Minkowski portal refinement, libccd) on each superquadric's closed-form
   /// support point — no surface is sampled, and a body that grazes a model
   /// by a millimetre is judged as such. false: the older test, surface
   /// samples at model_sample_spacing_m plus the body's corners and centre
@@ -63,7 +63,7 @@ class CollisionWorld {
   /// other than `ignore_model`: where it meets a neighbour's model only in
   /// the view's free space (or, with `exclude_inside_ignored`, only inside
   /// model `ignore_model`: two solids do not overlap, and the grasped
-  /// object's model is trusted), that is no hit. Exact (GJK/MPR, judged at
+  /// object's model is trusted), that is no hit. Exact (MPR, judged at
   /// the deepest point of the overlap) or sampled, per the options. With
   /// the exact test, the box must also keep `clearance_m` from every model
   /// but `own_model` (the box grown by it on every side).

@@ -102,7 +102,7 @@ struct GraspOptions {
   /// that a thin obstacle (a rod, a handle) of a few points still counts.
   double point_tolerance_m = 0.002;
   int max_points_in_body = 0;
-  /// The gripper's bodies against the models: exactly (GJK/MPR on the
+  /// The gripper's bodies against the models: exactly (MPR, libccd, on the
   /// superquadrics' closed-form support points; CollisionWorldOptions), or,
   /// false, by the older surface-sampling test, kept for comparison.
   bool exact_collision = true;

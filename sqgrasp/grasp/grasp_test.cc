@@ -284,6 +284,43 @@ TEST(PlanObjectGrasps, ALowWideBoxFitsTheFingersOfEveryPreset) {
   }
 }
 
+TEST(PlanObjectGrasps, AnObjectBoxedInOnThreeSidesIsTakenAboveLowNeighboursOrSaysWhy) {
+  // A 14 cm high box with boxes 8 mm away on three sides (+x, −x, +y): every
+  // closing line puts a finger towards one of them. 6 cm high neighbours
+  // leave the fingers room above them; 14 cm high ones leave none, and the
+  // reason names the collisions.
+  const Superquadric target = Standing(0.0, 0.0, {0.025, 0.025, 0.07}, 0.1, 0.1);
+  const GripperSpec gripper = GripperPreset("franka");
+  const GraspOptions options;
+  for (const double neighbour_half_height : {0.03, 0.07}) {
+    const std::vector<Superquadric> objects = {
+        target, Standing(0.058, 0.0, {0.025, 0.05, neighbour_half_height}, 0.1, 0.1),
+        Standing(-0.058, 0.0, {0.025, 0.05, neighbour_half_height}, 0.1, 0.1),
+        Standing(0.0, 0.058, {0.025, 0.025, neighbour_half_height}, 0.1, 0.1)};
+    const ObjectGrasps result = PlanObjectGrasps(World(objects), 0, gripper, options);
+    if (neighbour_half_height < 0.05) {
+      ASSERT_FALSE(result.grasps.empty()) << result.no_grasp_reason;
+      for (const Grasp& grasp : result.grasps) {
+        EXPECT_TRUE(test::GraspMeetsInvariants(grasp, target, kTable, gripper, options));
+        for (const GripperBox& body : GripperBodies(gripper, grasp.width_m, 0.0)) {
+          for (int corner = 0; corner < 8; ++corner) {
+            const Vector3d sign(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+            const Vector3d p =
+                grasp.X_WG * (body.center_G + sign.cwiseProduct(body.half_extents_m));
+            for (std::size_t k = 1; k < objects.size(); ++k) {
+              EXPECT_GT(objects[k].SignedRadialDistance(p), 0.0) << "a body enters " << k;
+            }
+          }
+        }
+      }
+    } else {
+      EXPECT_TRUE(result.grasps.empty());
+      EXPECT_GT(result.rejected.models, 0);
+      EXPECT_THAT(result.no_grasp_reason, HasSubstr("gripper hits a superquadric"));
+    }
+  }
+}
+
 TEST(PlanObjectGrasps, AnObjectStandingOnAnotherIsTakenClearOfIt) {
   // A 2 cm high box standing on a 6 cm high one 12 cm wide: at the lowest
   // height the fingertips would come down to the lower box's top (within
