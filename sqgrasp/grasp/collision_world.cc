@@ -411,7 +411,6 @@ bool CollisionWorld::BoxHitsModel(const Eigen::Isometry3d& X_WB,
     const std::optional<Eigen::Vector3d> deepest = Overlap(box, sq);
     if (!deepest) continue;
     if (blocked(*deepest)) return true;
-    if (nearest_range_.empty() && !exclude_inside_ignored) continue;  // nothing could be exempt
     // The deepest point is exempt; the rest of the overlap may not be:
     // points of the box on a grid of at most kOverlapGridM inside the model
     // must be exempt too.
