@@ -43,7 +43,8 @@ def main():
     X_CB[:3, 3] = [0.0, 0.3, 1.0]
 
     cloud = sqgrasp.read_point_cloud(args.scene)
-    free = sqgrasp.Planner().plan(cloud)
+    # No wall-time budget, so that the two plans compare like with like.
+    free = sqgrasp.Planner(grasp_budget_ms=0).plan(cloud)
     # Tool poses of the free hand's grasps in the base frame: X_BT = X_BC X_CG X_GT,
     # with X_GT = X_FG^-1 (the gripper's TCP offset; the UR5's tool is its flange).
     X_FG = free.gripper.X_FG
@@ -52,7 +53,7 @@ def main():
     print(f"free hand: {len(free)} grasps; RI of their tool voxels: "
           f"{np.array2string(ri, precision=0)}")
 
-    arm = sqgrasp.Planner(robot=robot, robot_base=X_CB, reach=reach).plan(cloud)
+    arm = sqgrasp.Planner(robot=robot, robot_base=X_CB, reach=reach, grasp_budget_ms=0).plan(cloud)
     print(f"UR5 in the loop: {len(arm)} grasps the arm can execute")
     for k in range(min(3, len(arm))):
         print(f"  #{k + 1} object {arm.object_ids[k]} score {arm.scores[k]:.3f}")

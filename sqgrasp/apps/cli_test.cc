@@ -825,8 +825,11 @@ TEST_F(CliTest, PlanWithARobotKeepsOnlyExecutableGraspsAndScoresTheirReach) {
   ASSERT_EQ(
       Run({"reach", "build", "--robot", "ur5", "--resolution", "0.1", "-o", "ur5.sqrm"}).exit_code,
       0);
-  std::vector<std::string> args = {"plan",    input,      "--top",        "3", "--robot", "ur5",
-                                   "--reach", "ur5.sqrm", "--camera-pose"};
+  // No wall-time budget: the test is about the filter, not the machine's load.
+  std::vector<std::string> args = {"plan",    input,          "--top",
+                                   "3",       "--robot",      "ur5",
+                                   "--reach", "ur5.sqrm",     "--grasp-budget-ms",
+                                   "0",       "--camera-pose"};
   for (const std::string& word : SceneCameraPose()) args.push_back(word);
   // The base on the table 0.5 m behind the objects, turned by 90° about z.
   std::vector<std::string> near = args;
@@ -882,8 +885,8 @@ TEST_F(CliTest, PlanWithARobotKeepsOnlyExecutableGraspsAndScoresTheirReach) {
 
 TEST_F(CliTest, PlanWithThePandaKeepsGraspsItsIkReaches) {
   const std::string input = WritePcd("scene.pcd", WideBoxAndCan());
-  std::vector<std::string> args = {"plan",    input,   "--top",        "2",
-                                   "--robot", "panda", "--camera-pose"};
+  std::vector<std::string> args = {
+      "plan", input, "--top", "2", "--robot", "panda", "--grasp-budget-ms", "0", "--camera-pose"};
   for (const std::string& word : SceneCameraPose()) args.push_back(word);
   args.insert(args.end(), {"--robot-base", "-0.45", "0", "0", "1", "0", "0", "0"});
   const CliRun run = Run(args);

@@ -173,6 +173,10 @@ void CheckScanGrasps(const std::string& file, std::optional<CropBox> crop, int m
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
   const PointCloud cloud = ReadPointCloud(path);
   PlannerOptions options;
+  // The counts below are the synthesis's, not the machine's: no wall-time
+  // budget (on the 50-segment scan it runs out, and how many objects keep
+  // grasps then depends on the load).
+  options.grasp_budget_ms = 0.0;
   options.gripper.max_opening_m = max_opening_m;
   options.scene.segmentation.crop_box = crop;
   options.scene.segmentation.min_object_points = min_points;
