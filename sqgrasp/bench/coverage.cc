@@ -70,6 +70,14 @@ bool SetOption(const std::string& key, const std::string& value, PlannerOptions*
     return false;
   }
   GraspOptions& grasp = options->grasp;
+  const bool is_integer_key = key == "extra_heights" || key == "sampled_headings";
+  if (is_integer_key && !(number == std::floor(number) && std::abs(number) <= 1e6)) {
+    std::fprintf(stderr,
+                 "sqgrasp-bench-plan: --set %s=%s: give a whole number (the planner's range "
+                 "applies).\n",
+                 key.c_str(), value.c_str());
+    return false;
+  }
   if (key == "grasp_budget_ms") {
     options->grasp_budget_ms = number;
   } else if (key == "exact_collision") {
@@ -167,7 +175,7 @@ int RunCoverage(const CoverageArgs& args) {
     const double scene_ms = Median(times);
     plan_ms.push_back(scene_ms);
     grasp_ms.push_back(Median(grasp_times));
-    skipped_total += plan.num_skipped;
+    skipped_total += plan.NumSkipped();
     const std::optional<TableEstimate>& table = plan.scene.segmentation.table;
     Json objects = Json::array();
     for (std::size_t k = 0; k < plan.objects.size(); ++k) {

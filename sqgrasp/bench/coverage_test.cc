@@ -7,6 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/testing/scratch_dir.h"
@@ -91,6 +93,30 @@ TEST_F(CoverageTest, RefusesAMissingOrEmptyDirectory) {
   EXPECT_EQ(RunCoverage(args), 2);
   args.repeats = 0;
   EXPECT_EQ(RunCoverage(args), 2);
+}
+
+TEST_F(CoverageTest, RefusesABadSetBeforeReadingAnyScene) {
+  // A scene the planner would read, so that only the option can fail.
+  std::ofstream(PathOf("one.pcd")) << "not a cloud\n";
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
+           {"bogus", "1"},                // unknown option
+           {"extra_heights", "abc"},      // not a number
+           {"extra_heights", "2.5"},      // not whole
+           {"sampled_headings", "1e12"},  // would overflow an int
+           {"extra_heights", "-1"},       // out of the planner's range
+           {"grasp_budget_ms", "-5"}}) {
+    CoverageArgs args;
+    args.dir = dir_.string();
+    args.output = PathOf("out.json");
+    args.set = {{key, value}};
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(RunCoverage(args), 2) << key << "=" << value;
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    // Refused for the option (the unreadable scene would fail later, differently).
+    EXPECT_NE(err.find("--set"), std::string::npos) << key << "=" << value << ": " << err;
+    EXPECT_NE(err.find(key), std::string::npos) << err;
+    EXPECT_FALSE(std::filesystem::exists(args.output)) << key << "=" << value;
+  }
 }
 
 }  // namespace

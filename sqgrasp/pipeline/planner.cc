@@ -233,7 +233,6 @@ PlanResult Planner::Plan(const CloudView& cloud) const {
                     options_, grasp_options, static_cast<int>(k), &result.objects[k]);
     };
     ParallelForEach(fits.size(), options_.scene.num_threads, plan_one);
-    for (const PlannedObject& object : result.objects) result.num_skipped += object.num_skipped;
   }
   RankGrasps(&result);
   const Stopwatch::Clock::time_point done = Stopwatch::Clock::now();

@@ -83,8 +83,13 @@ struct PlanResult {
   /// whole Plan() (perception + fitting + grasps).
   double grasps_ms = 0.0;
   double total_ms = 0.0;
+
   /// Hypotheses skipped over all objects because grasp_budget_ms ran out.
-  int num_skipped = 0;
+  int NumSkipped() const {
+    int skipped = 0;
+    for (const PlannedObject& object : objects) skipped += object.num_skipped;
+    return skipped;
+  }
 
   const Grasp& RankedGraspAt(std::size_t rank) const {
     return objects[ranking[rank].object].grasps[ranking[rank].grasp];
