@@ -17,7 +17,7 @@ SOURCES = $(shell find . \( -path './build*' -o -path './.git' \) -prune -o \
 
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps build test demo bench sim-bench fuzz format format-check clean
+.PHONY: all deps build test demo bench sim-bench sim-arm-bench fuzz format format-check clean
 
 all: build
 
@@ -53,6 +53,26 @@ sim-bench: build
 	    -o $(BUILD_DIR)/sim/$$scenario-$$planner-fit.json \
 	    --plot $(BUILD_DIR)/sim/$$scenario-$$planner-fit.png || exit 1; \
 	done; done
+
+# The arm in the loop (issue 17, docs/sim.md "An arm in the loop"): per
+# scenario the free hand, a UR5 with the IK-and-motion filter, the UR5 with
+# the robot-agnostic ranking, the UR5 with a reachability map's index in the
+# score, a Panda, and the baseline with the free hand and the UR5; 100
+# rounds each, seed 1, all 20 YCB objects.
+sim-arm-bench: build
+	@mkdir -p $(BUILD_DIR)/sim-arm
+	$(BUILD_DIR)/bin/sqgrasp reach build --robot ur5 -o $(BUILD_DIR)/sim-arm/ur5.reach
+	for scenario in packed pile; do \
+	  run() { name=$$1; shift; $(BUILD_DIR)/bin/sqgrasp-sim --scenario $$scenario --rounds 100 \
+	    --seed 1 "$$@" -o $(BUILD_DIR)/sim-arm/$$scenario-$$name.json || exit 1; }; \
+	  run free; \
+	  run ur5 --robot ur5; \
+	  run ur5-nofilter --robot ur5 --no-robot-filter; \
+	  run ur5-reach --robot ur5 --reach $(BUILD_DIR)/sim-arm/ur5.reach; \
+	  run panda --robot panda; \
+	  run baseline --planner baseline; \
+	  run ur5-baseline --robot ur5 --planner baseline; \
+	done
 
 bench: build
 	@mkdir -p $(BUILD_DIR)/bench

@@ -184,12 +184,45 @@ TEST_F(SimCliTest, BadInputIsAUsageError) {
            {"--objects no/such/dir", "no/such/dir"},
            {"--rounds 1 --objects primitives --planner-cmd false", "--planner-cmd 'false' failed"},
            {"--rounds 1 --objects primitives --max-object-width -1", "--max-object-width"},
-           {"--rounds 1 --objects primitives --max-object-width 0.001", "leaves no object"}}) {
+           {"--rounds 1 --objects primitives --max-object-width 0.001", "leaves no object"},
+           {"--rounds 1 --objects primitives --robot-base 0 0 0 1 0 0 0", "need --robot"},
+           {"--rounds 1 --objects primitives --no-robot-filter", "need --robot"},
+           {"--rounds 1 --objects primitives --robot kuka", "--robot kuka"},
+           {"--rounds 1 --objects primitives --robot ur5 --robot-base -0.5 0 -0.3 1 0 0 0",
+            "below the table"},
+           {"--rounds 1 --objects primitives --robot ur5 --reach no/such.map", "--reach"},
+           {"--rounds 1 --objects primitives --robot ur5 --planner baseline --no-robot-filter",
+            "variants of the sqgrasp planner"}}) {
     const SimRun run = Run(args + " -o r.json");
     EXPECT_EQ(run.exit_code, 2) << args << ": " << run.err;
     EXPECT_THAT(run.err, HasSubstr(problem)) << args;
     EXPECT_FALSE(fs::exists(dir_ / "r.json")) << args;
   }
+}
+
+// With an arm: the planner variant, the arm and its outcomes in the results,
+// and the summary line; and the robot-agnostic variant.
+TEST_F(SimCliTest, AnArmCarriesTheHand) {
+  const SimRun run = Run("--rounds 1 --objects primitives --robot ur5 -o arm.json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("sqgrasp+ik-filter planner"));
+  EXPECT_THAT(run.err, HasSubstr("unreachable"));
+  const Json doc = Json::parse(ReadFile(dir_ / "arm.json"));
+  EXPECT_EQ(doc["planner"], "sqgrasp+ik-filter");
+  EXPECT_EQ(doc["physics"]["arm"]["robot"], "ur5");
+  EXPECT_TRUE(doc["outcomes"].contains("unreachable"));
+  EXPECT_TRUE(doc["outcomes"].contains("arm_collision"));
+  EXPECT_TRUE(doc.contains("arm_motion"));
+  ASSERT_FALSE(doc["rounds"][0]["attempts"].empty());
+  EXPECT_TRUE(doc["rounds"][0]["attempts"][0].contains("unreachable_reason"));
+
+  const SimRun agnostic =
+      Run("--rounds 1 --objects primitives --robot panda --robot-base -0.5 0 0 1 0 0 0 "
+          "--no-robot-filter -o agnostic.json");
+  ASSERT_EQ(agnostic.exit_code, 0) << agnostic.err;
+  const Json other = Json::parse(ReadFile(dir_ / "agnostic.json"));
+  EXPECT_EQ(other["planner"], "sqgrasp");
+  EXPECT_EQ(other["physics"]["arm"]["robot"], "panda");
 }
 
 // `doc` without what is measured, not simulated: planning and wall times.

@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -21,6 +23,8 @@
 
 #include "sqgrasp/apps/cli_io.h"
 #include "sqgrasp/common/stopwatch.h"
+#include "sqgrasp/robot/reach_map.h"
+#include "sqgrasp/sim/arm.h"
 #include "sqgrasp/sim/clutter_removal.h"
 #include "sqgrasp/sim/results.h"
 
@@ -45,6 +49,10 @@ struct SimArgs {
   bool push_through = false;
   double max_object_width = 0.0;
   std::string shard;  // I/N; empty: the whole run
+  std::string robot;  // empty: the free-floating hand
+  std::vector<double> robot_base;
+  bool no_robot_filter = false;
+  std::string reach;
 };
 
 struct MergeArgs {
@@ -117,6 +125,20 @@ sim::ClutterOptions ClutterOptionsFrom(const SimArgs& args) {
   options.physics.stop_approach_at_contact = !args.push_through;
   options.views_dir = args.views_dir;
   if (!args.shard.empty()) options.shard = ParseShard(args.shard, "--shard");
+  if (args.robot.empty() &&
+      (!args.robot_base.empty() || args.no_robot_filter || !args.reach.empty())) {
+    throw UsageError(
+        "--robot-base, --no-robot-filter and --reach need --robot, pass e.g. --robot ur5");
+  }
+  if (!args.robot.empty()) {
+    std::optional<Eigen::Isometry3d> X_WB;
+    if (!args.robot_base.empty()) X_WB = ParsePose(args.robot_base, "--robot-base");
+    try {
+      options.physics.arm = sim::SimArm::Load(args.robot, X_WB, sim::HandBoxesOf(options.physics));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError("--robot " + args.robot + ": " + OneLine(e.what()));
+    }
+  }
   options.Validate();
   return options;
 }
@@ -164,9 +186,21 @@ std::vector<sim::ObjectType> LoadSet(const SimArgs& args, sim::Scenario scenario
 
 // The planner of --planner or --planner-cmd and its name in RESULTS.json; an
 // external one works in `scratch` (created here, removed by the caller).
-sim::SimPlanner MakePlanner(const SimArgs& args, std::string* name,
-                            std::filesystem::path* scratch) {
+sim::SimPlanner MakePlanner(const SimArgs& args, const sim::ClutterOptions& options,
+                            std::string* name, std::filesystem::path* scratch) {
   *name = args.planner;
+  const bool arm_aware = options.physics.arm && !args.no_robot_filter;
+  if ((args.no_robot_filter || !args.reach.empty()) &&
+      (args.planner != "sqgrasp" || !args.planner_cmd.empty())) {
+    throw UsageError(
+        "--no-robot-filter and --reach choose variants of the sqgrasp planner; "
+        "drop them or use --planner sqgrasp");
+  }
+  if (args.no_robot_filter && !args.reach.empty()) {
+    throw UsageError(
+        "--reach adds the map's index to the robot filter's planner; drop "
+        "--no-robot-filter or --reach");
+  }
   if (!args.planner_cmd.empty()) {
     *name = "external";
     *scratch =
@@ -174,7 +208,26 @@ sim::SimPlanner MakePlanner(const SimArgs& args, std::string* name,
     std::filesystem::create_directories(*scratch);
     return sim::ExternalPlanner(args.planner_cmd, scratch->string());
   }
-  if (args.planner == "sqgrasp") return sim::SqgraspPlanner();
+  if (args.planner == "sqgrasp") {
+    if (!arm_aware) return sim::SqgraspPlanner();
+    std::shared_ptr<const ReachabilityMap> map;
+    *name = "sqgrasp+ik-filter";
+    if (!args.reach.empty()) {
+      try {
+        map = std::make_shared<const ReachabilityMap>(ReachabilityMap::Load(args.reach));
+      } catch (const std::exception& e) {
+        throw UsageError("--reach '" + args.reach + "': " + OneLine(e.what()));
+      }
+      if (map->robot() != options.physics.arm->robot().name() ||
+          map->dof() != options.physics.arm->dof()) {
+        throw UsageError("--reach map '" + args.reach + "' is for " + map->robot() +
+                         ", not --robot " + options.physics.arm->robot().name() +
+                         ", build it for the same arm");
+      }
+      *name += "+reach";
+    }
+    return sim::SqgraspPlanner(options.physics.arm, map);
+  }
   if (args.planner == "baseline") return sim::BaselinePlanner();
   throw UsageError("--planner '" + args.planner +
                    "' is unknown, use sqgrasp or baseline (or --planner-cmd)");
@@ -191,7 +244,7 @@ void WriteRunPlot(const std::vector<sim::RoundRecord>& rounds, const std::string
 
 // The one-line summary on stderr; `what` follows the round count.
 void PrintSummary(const std::vector<sim::RoundRecord>& rounds, const std::string& scenario,
-                  const std::string& planner, const std::string& what, double wall_s) {
+                  const std::string& planner, const std::string& what, double wall_s, bool arm) {
   const sim::ClutterSummary summary = sim::Summarize(rounds);
   std::fprintf(stderr,
                "sqgrasp-sim: %s, %s planner, %d rounds%s: GSR %.1f %% [%.1f, %.1f], DR %.1f %% "
@@ -200,6 +253,18 @@ void PrintSummary(const std::vector<sim::RoundRecord>& rounds, const std::string
                100 * summary.gsr_ci95[0], 100 * summary.gsr_ci95[1], 100 * summary.dr,
                100 * summary.dr_ci95[0], 100 * summary.dr_ci95[1], summary.successes,
                summary.attempts, summary.removed, summary.placed, wall_s);
+  int unreachable = 0, arm_collision = 0, detours = 0;
+  for (const sim::RoundRecord& round : rounds) {
+    for (const sim::AttemptRecord& a : round.attempts) {
+      unreachable += a.outcome.result == sim::GraspResult::kUnreachable;
+      arm_collision += a.outcome.result == sim::GraspResult::kArmCollision;
+      detours += a.outcome.detour;
+    }
+  }
+  if (arm) {
+    std::fprintf(stderr, "sqgrasp-sim: the arm: %d unreachable, %d arm collisions, %d detours\n",
+                 unreachable, arm_collision, detours);
+  }
 }
 
 int Run(const SimArgs& args) {
@@ -209,7 +274,7 @@ int Run(const SimArgs& args) {
   const std::vector<sim::ObjectType> set = LoadSet(args, options.scenario, &object_set);
   std::string planner_name;
   std::filesystem::path scratch;
-  const sim::SimPlanner planner = MakePlanner(args, &planner_name, &scratch);
+  const sim::SimPlanner planner = MakePlanner(args, options, &planner_name, &scratch);
 
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   const Stopwatch stopwatch;
@@ -232,7 +297,8 @@ int Run(const SimArgs& args) {
   if (!args.plot.empty()) WriteRunPlot(rounds, args.scenario, planner_name, args.plot);
   EmitText(sim::ResultsJson(rounds, options, planner_name, object_set, wall_s), args.output);
   PrintSummary(rounds, args.scenario, planner_name,
-               options.shard.whole() ? "" : " (shard " + options.shard.Name() + ")", wall_s);
+               options.shard.whole() ? "" : " (shard " + options.shard.Name() + ")", wall_s,
+               options.physics.arm != nullptr);
   return kExitSuccess;
 }
 
@@ -254,7 +320,8 @@ int RunMerge(const MergeArgs& args) {
   EmitText(sim::ResultsJson(run.rounds, run.options, run.planner, run.object_set, run.wall_time_s),
            args.output);
   PrintSummary(run.rounds, scenario, run.planner,
-               " (merged from " + std::to_string(args.shards.size()) + " shards)", run.wall_time_s);
+               " (merged from " + std::to_string(args.shards.size()) + " shards)", run.wall_time_s,
+               run.options.physics.arm != nullptr);
   return kExitSuccess;
 }
 
@@ -345,6 +412,22 @@ int Main(int argc, char** argv) {
                  "whole run. RESULTS.json then says which shard it is; `sqgrasp-sim merge` "
                  "puts the N shards' together (docs/sim.md, \"Sweeps on a cluster\").")
       ->type_name("I/N");
+  app.add_option("--robot", args.robot,
+                 "Carry the hand on an arm (ur5, ur5e, panda or a robot YAML) standing beside "
+                 "the table; every attempt is planned (IK, checked joint and Cartesian moves) "
+                 "and executed by the arm's servos (docs/sim.md, \"An arm in the loop\"). "
+                 "Without it the hand floats free.");
+  app.add_option("--robot-base", args.robot_base,
+                 "The arm's base pose in the world frame (default: 0.5 m from the workspace "
+                 "centre along -x, on the table).")
+      ->expected(7)
+      ->type_name("X Y Z QW QX QY QZ");
+  app.add_flag("--no-robot-filter", args.no_robot_filter,
+               "With --robot, execute the robot-agnostic ranking (the first grasp as without "
+               "an arm) instead of the grasps the arm's IK can execute.");
+  app.add_option("--reach", args.reach,
+                 "With --robot, add this reachability map's index to the score (as plan "
+                 "--reach); the map must be for the same arm.");
   app.footer(
       "Sweeps: sqgrasp-sim merge [-o RESULTS.json] SHARD_RESULTS... merges the results of "
       "--shard runs (sqgrasp-sim merge --help).\n"

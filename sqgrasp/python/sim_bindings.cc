@@ -16,6 +16,8 @@
 
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/python/bindings.h"
+#include "sqgrasp/robot/reach_map.h"
+#include "sqgrasp/sim/arm.h"
 #include "sqgrasp/sim/clutter_removal.h"
 #include "sqgrasp/sim/clutter_session.h"
 #include "sqgrasp/sim/depth_renderer.h"
@@ -150,7 +152,26 @@ Planner PythonPlanner(py::function adapter, double max_opening_m) {
   return planner;
 }
 
-Planner BuiltinPlanner(const std::string& name) {
+// With physics that carry an arm, "sqgrasp" is the arm-aware planner
+// (sqgrasp-sim --robot) unless robot_filter is false (--no-robot-filter).
+Planner BuiltinPlanner(const std::string& name, const std::optional<sim::PhysicsOptions>& physics,
+                       bool robot_filter, const std::optional<ReachabilityMap>& reach) {
+  const std::shared_ptr<const sim::SimArm> arm = physics ? physics->arm : nullptr;
+  if (reach && !(name == "sqgrasp" && arm && robot_filter)) {
+    throw py::value_error(
+        "reach adds a map's index to the arm-aware sqgrasp planner: pass physics with an arm "
+        "(PhysicsOptions.set_arm) and robot_filter=True.");
+  }
+  if (name == "sqgrasp" && arm && robot_filter) {
+    std::shared_ptr<const ReachabilityMap> map;
+    if (reach) map = std::make_shared<const ReachabilityMap>(*reach);
+    try {
+      return {reach ? "sqgrasp+ik-filter+reach" : "sqgrasp+ik-filter",
+              sim::SqgraspPlanner(arm, map), false};
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+  }
   if (name == "sqgrasp") return {name, sim::SqgraspPlanner(), false};
   if (name == "baseline") return {name, sim::BaselinePlanner(), false};
   throw py::value_error("planner '" + name +
@@ -229,6 +250,39 @@ void BindOptions(py::module_& m) {
       .def_readwrite("stop_approach_at_contact", &sim::PhysicsOptions::stop_approach_at_contact,
                      "VGN's rule (default True); False pushes on until blocked (the CLI's "
                      "--push-through).")
+      .def(
+          "set_arm",
+          [](sim::PhysicsOptions& self, const std::optional<std::string>& robot,
+             const py::handle& robot_base) {
+            if (!robot) {
+              if (!robot_base.is_none()) throw py::value_error("robot_base needs robot");
+              self.arm = nullptr;
+              return;
+            }
+            std::optional<Eigen::Isometry3d> X_WB;
+            if (!robot_base.is_none()) X_WB = ToIsometry(robot_base, "robot_base");
+            try {
+              self.arm = sim::SimArm::Load(*robot, X_WB, sim::HandBoxesOf(self));
+            } catch (const std::invalid_argument& e) {
+              throw py::value_error(e.what());
+            }
+          },
+          py::arg("robot"), py::arg("robot_base") = py::none(),
+          "Carry the hand on an arm (sqgrasp-sim --robot): a bundled name (ur5, ur5e, panda) or "
+          "a robot YAML, robot_base its (4, 4) pose in W (default: 0.5 m from the workspace "
+          "centre along -x, on the table); None: the free hand. Raises ValueError for an "
+          "unknown robot or a base below the table.")
+      .def_property_readonly(
+          "arm",
+          [](const sim::PhysicsOptions& self) -> py::object {
+            if (!self.arm) return py::none();
+            py::dict d;
+            d["robot"] = self.arm->spec();
+            d["X_WB"] = IsometryToArray(self.arm->X_WB());
+            d["home_rad"] = Eigen::VectorXd(self.arm->home());
+            return std::move(d);
+          },
+          "None (the free hand) or {'robot', 'X_WB' (4, 4), 'home_rad'} of the arm carrying it.")
       .def("validate", &sim::PhysicsOptions::Validate,
            "Raises ValueError naming the first bad field.");
 
@@ -401,9 +455,13 @@ void BindSim(py::module_& m) {
           "width_m and score.")
       .def("__repr__", [](const Planner& p) { return "SimPlanner('" + p.name + "')"; });
 
-  m.def("builtin_planner", &BuiltinPlanner, py::arg("name"),
+  m.def("builtin_planner", &BuiltinPlanner, py::arg("name"), py::arg("physics") = py::none(),
+        py::arg("robot_filter") = true, py::arg("reach") = py::none(),
         "sqgrasp-sim's planner of that name: 'sqgrasp' (the library's Planner with the Franka "
-        "hand and default options) or 'baseline' (largest cluster, straight down).");
+        "hand and default options) or 'baseline' (largest cluster, straight down). With "
+        "`physics` carrying an arm (PhysicsOptions.set_arm), 'sqgrasp' keeps the grasps the arm "
+        "can execute (sqgrasp-sim --robot; robot_filter=False: the robot-agnostic ranking) and "
+        "`reach` (a ReachabilityMap of the same arm) adds its index to the score.");
   m.def("_python_planner", &PythonPlanner, py::arg("adapter"), py::arg("max_opening_m"),
         "A SimPlanner calling adapter(observation) -> [(X_WG, width_m or None, score), ...] "
         "(sim.py's wrapper of a user's planner).");

@@ -21,12 +21,13 @@ endif()
 # input); the in-process planner is pipeline's. The simulated world is split
 # by concern: mjcf.cc (its MJCF text), physics.cc (state and stepping),
 # scene_generation.cc (packed and pile scenes), hand.cc (the hand and the
-# grasp protocol), sharing sim/internal/; results.cc writes RESULTS.json.
+# grasp protocol), sharing sim/internal/; arm.cc the arm that can carry the
+# hand (robot/'s model, IK and capsules); results.cc writes RESULTS.json.
 sqgrasp_module(sim
-  SOURCES depth_renderer.cc object_set.cc mjcf.cc physics.cc scene_generation.cc hand.cc
+  SOURCES depth_renderer.cc object_set.cc mjcf.cc physics.cc scene_generation.cc hand.cc arm.cc
           clutter_removal.cc clutter_session.cc results.cc
-  DEPS sqgrasp::geometry sqgrasp::perception Eigen3::Eigen
-  PRIVATE_DEPS sqgrasp::pipeline embree TBB::tbb mujoco::mujoco
+  DEPS sqgrasp::geometry sqgrasp::perception sqgrasp::robot Eigen3::Eigen
+  PRIVATE_DEPS sqgrasp::pipeline sqgrasp::grasp embree TBB::tbb mujoco::mujoco
                ${SQGRASP_TINYXML_LIBRARY} ${SQGRASP_QHULL_LIBRARY} nlohmann_json::nlohmann_json)
 target_include_directories(sqgrasp_sim PRIVATE ${SQGRASP_TINYXML_INCLUDE_DIR})
 
@@ -34,7 +35,8 @@ target_include_directories(sqgrasp_sim PRIVATE ${SQGRASP_TINYXML_INCLUDE_DIR})
 # in the determinism test; pipeline's planner runs on rendered views; the
 # results test parses RESULTS.json.
 sqgrasp_test(sim_test
-  SOURCES depth_renderer_test.cc object_set_test.cc physics_test.cc clutter_removal_test.cc
+  SOURCES depth_renderer_test.cc object_set_test.cc physics_test.cc arm_test.cc
+          clutter_removal_test.cc
           clutter_session_test.cc
           planner_on_views_test.cc results_test.cc
   DEPS sqgrasp::sim sqgrasp::pipeline sqgrasp::perception sqgrasp::geometry TBB::tbb

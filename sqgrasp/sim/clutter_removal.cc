@@ -15,7 +15,9 @@
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/pipeline/planner.h"
+#include "sqgrasp/pipeline/robot_filter.h"
 #include "sqgrasp/sim/clutter_session.h"
+#include "sqgrasp/sim/internal/grasp_moves.h"
 #include "sqgrasp/sim/internal/pose_words.h"
 
 namespace sqgrasp::sim {
@@ -28,19 +30,65 @@ void ReplaceAll(std::string* text, const std::string& from, const std::string& t
   }
 }
 
+// With an arm: the ranked grasps whose motion is checked.
+constexpr std::size_t kMotionChecked = 30;
+
 }  // namespace
 
-SimPlanner SqgraspPlanner() {
+SimPlanner SqgraspPlanner(std::shared_ptr<const SimArm> ik_filter,
+                          std::shared_ptr<const ReachabilityMap> reach) {
   // The defaults, but without the grasp stage's wall-time budget: a run is
   // then the same on any machine and under any load (shards merge into the
   // whole run, the Python run equals the CLI's). The budget cuts nothing on
   // these views anyway (docs/sim.md).
   PlannerOptions options;
   options.grasp_budget_ms = 0.0;
+  if (reach && !ik_filter) {
+    throw std::invalid_argument("SqgraspPlanner(): a reachability map needs the arm (ik_filter).");
+  }
+  if (reach &&
+      (reach->robot() != ik_filter->robot().name() || reach->dof() != ik_filter->robot().dof())) {
+    throw std::invalid_argument("SqgraspPlanner(): the reachability map is for " + reach->robot() +
+                                ", not " + ik_filter->robot().name() +
+                                "; build it for the same arm.");
+  }
   auto planner = std::make_shared<const Planner>(options);
-  return [planner](const PlannerInput& input) {
+  return [planner, options, ik_filter, reach](const PlannerInput& input) {
     const DepthView& view = *input.view;
-    const PlanResult plan = planner->Plan(ViewCloud(view));
+    PlanResult plan;
+    if (ik_filter) {
+      // The filter depends on the view: the planner's frame is the camera's.
+      PlannerOptions filtered = options;
+      std::optional<ReachabilityMap> map;
+      if (reach) map = *reach;
+      RobotFilter(ik_filter->robot(), ik_filter->X_WB().inverse() * view.X_WC, filtered.gripper,
+                  std::move(map))
+          .ApplyTo(&filtered.grasp);
+      const PointCloud cloud_C = ViewCloud(view);
+      plan = Planner(filtered).Plan(cloud_C);
+      // Then the arm's motion for the ranked grasps, best first, as the
+      // simulator will plan it (from home, against the observed points):
+      // the grasps it finds no motion for are dropped.
+      std::vector<Eigen::Vector3d> points_W;
+      for (const Eigen::Vector3d& p_C : cloud_C.points) {
+        if (p_C.allFinite()) points_W.push_back(view.X_WC * p_C);
+      }
+      const ObstaclePoints points(points_W);
+      std::vector<GraspProposal> proposals;
+      for (std::size_t r = 0; r < plan.ranking.size() && r < kMotionChecked; ++r) {
+        const Grasp& grasp = plan.RankedGraspAt(r);
+        const Eigen::Isometry3d X_WG = view.X_WC * grasp.X_WG;
+        const internal::GraspMoves moves = internal::PlanMoves(X_WG, internal::kPregrasp_m);
+        const ArmPlan motion =
+            PlanArmAttempt(*ik_filter, ik_filter->home(), moves.X_WP, X_WG, moves.lift_W,
+                           ik_filter->hand().max_opening_m, points, ArmMotionOptions());
+        if (motion.failure == ArmPlanFailure::kNone) {
+          proposals.push_back({X_WG, grasp.width_m, grasp.score});
+        }
+      }
+      return proposals;
+    }
+    plan = planner->Plan(ViewCloud(view));
     std::vector<GraspProposal> proposals;
     for (std::size_t r = 0; r < plan.ranking.size(); ++r) {
       const Grasp& grasp = plan.RankedGraspAt(r);

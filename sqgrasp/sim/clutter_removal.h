@@ -3,11 +3,14 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/shard.h"
+#include "sqgrasp/robot/reach_map.h"
+#include "sqgrasp/sim/arm.h"
 #include "sqgrasp/sim/depth_renderer.h"
 #include "sqgrasp/sim/object_set.h"
 #include "sqgrasp/sim/physics.h"
@@ -39,7 +42,12 @@ using SimPlanner = std::function<std::vector<GraspProposal>(const PlannerInput& 
 
 /// sqgrasp's own planner (pipeline/planner.h), in process, with the Franka
 /// hand and the default options; the view's camera pose puts the output in W.
-SimPlanner SqgraspPlanner();
+/// With `ik_filter` it keeps only grasps the arm can execute (collision-free
+/// IK for the grasp and the pre-grasp from the arm's base, as `sqgrasp plan
+/// --robot`); with `reach` too, the map's reachability index joins the
+/// score (`plan --reach`).
+SimPlanner SqgraspPlanner(std::shared_ptr<const SimArm> ik_filter = nullptr,
+                          std::shared_ptr<const ReachabilityMap> reach = nullptr);
 /// The naive baseline, for scale: segment the view, take the largest
 /// cluster, and grasp it straight down at its centroid, closing across its
 /// narrower horizontal extent.

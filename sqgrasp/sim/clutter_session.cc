@@ -8,6 +8,7 @@
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/hash.h"
 #include "sqgrasp/geometry/pose.h"
+#include "sqgrasp/sim/internal/grasp_moves.h"
 #include "sqgrasp/sim/internal/pose_words.h"
 
 namespace sqgrasp::sim {
@@ -85,6 +86,14 @@ const DepthView& ClutterSession::Observe() {
   }
   view_ = renderer_.Render(meshes, X_WC, options_.camera, options_.noise,
                            MixSeed(record_.seed + static_cast<std::uint64_t>(view_index_)));
+  if (options_.physics.arm) {
+    // The arm's motions are checked against what the camera saw.
+    std::vector<Eigen::Vector3d> points_W;
+    for (const Eigen::Vector3d& p_C : ViewCloud(*view_).points) {
+      if (p_C.allFinite()) points_W.push_back(view_->X_WC * p_C);
+    }
+    world_->SetObservedPoints(points_W);
+  }
   if (!options_.views_dir.empty()) {
     const std::string stem = options_.views_dir + "/round_" + std::to_string(round_index_) +
                              "_view_" + std::to_string(view_index_);
@@ -124,8 +133,8 @@ std::optional<AttemptRecord> ClutterSession::Execute(const GraspProposal& propos
   view_pcd_path_.clear();
   ++view_index_;
   try {
-    attempt.outcome =
-        world_->ExecuteGrasp(attempt.grasp.X_WG, 0.05, proposal.pre_shape ? proposal.width_m : 0.0);
+    attempt.outcome = world_->ExecuteGrasp(attempt.grasp.X_WG, internal::kPregrasp_m,
+                                           proposal.pre_shape ? proposal.width_m : 0.0);
   } catch (const std::runtime_error&) {
     // MuJoCo went unstable: the attempt says nothing of the grasp, and the
     // round cannot go on.

@@ -12,6 +12,9 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/geometry/pose.h"
+#include "sqgrasp/sim/arm.h"
+#include "sqgrasp/sim/internal/grasp_moves.h"
+#include "sqgrasp/sim/internal/mjcf.h"
 #include "sqgrasp/sim/internal/mujoco_pose.h"
 #include "sqgrasp/sim/internal/world.h"
 #include "sqgrasp/sim/internal/world_layout.h"
@@ -24,12 +27,12 @@ namespace {
 constexpr double kStallSpeed_m_s = 2e-3;
 constexpr double kStallWindow_s = 0.02;
 constexpr double kCloseTimeout_s = 1.0;
-// Grasp protocol (VGN): lift 0.1 m, vertically when the approach is more
-// than 60° from straight down; held when touching an object and open more
-// than 10 % of the maximum.
-constexpr double kLift_m = 0.1;
-constexpr double kSideGraspAngle_rad = kPi / 3.0;
+// Held when touching an object and open more than 10 % of the maximum.
 constexpr double kHeldOpeningShare = 0.1;
+using internal::GraspMoves;
+using internal::kLift_m;
+using internal::PlanMoves;
+
 // ... and the held object must have risen by this share of the lift.
 constexpr double kLiftedShare = 0.5;
 // After a move the weld spring catches up for this long; after the lift the
@@ -38,27 +41,12 @@ constexpr double kMoveSettle_s = 0.02;
 constexpr double kMaxHandLag_m = 0.003;
 constexpr double kBlockedMove_s = 0.1;
 constexpr double kHoldCheck_s = 0.1;
+// With an arm: after an attempt the hand opens for this long, then
+// retreats this far up before the arm goes home.
+constexpr double kOpenBeforeRetreat_s = 0.2;
+constexpr double kRetreat_m = 0.1;
 // After an attempt the other objects settle for at most this long.
 constexpr double kAfterGraspSettle_s = 1.0;
-
-// The moves of an attempt at X_WG: the pre-grasp X_WP (`pregrasp_m` back
-// along the approach) and the lift.
-struct GraspMoves {
-  Eigen::Vector3d approach_W;
-  Eigen::Isometry3d X_WP;
-  Eigen::Vector3d lift_W;
-};
-
-GraspMoves PlanMoves(const Eigen::Isometry3d& X_WG, double pregrasp_m) {
-  GraspMoves moves;
-  moves.approach_W = X_WG.linear().col(2);
-  moves.X_WP = X_WG;
-  moves.X_WP.translation() -= pregrasp_m * moves.approach_W;
-  const double angle_from_down = std::acos(std::clamp(-moves.approach_W.z(), -1.0, 1.0));
-  moves.lift_W = angle_from_down > kSideGraspAngle_rad ? Eigen::Vector3d(0.0, 0.0, kLift_m)
-                                                       : -kLift_m * moves.approach_W;
-  return moves;
-}
 
 }  // namespace
 
@@ -72,6 +60,10 @@ const char* GraspResultName(GraspResult result) {
       return "missed";
     case GraspResult::kSlipped:
       return "slipped";
+    case GraspResult::kUnreachable:
+      return "unreachable";
+    case GraspResult::kArmCollision:
+      return "arm_collision";
   }
   return "unknown";
 }
@@ -183,6 +175,168 @@ bool SimWorld::Impl::Held(int* object) const {
   return contacts.object >= 0 && Opening() > kHeldOpeningShare * options.max_opening_m;
 }
 
+// ---------------------------------------------------------------------------
+// The arm
+
+Eigen::VectorXd SimWorld::Impl::ArmQ() const {
+  Eigen::VectorXd q(arm->dof());
+  for (int j = 0; j < arm->dof(); ++j) q[j] = data->qpos[arm_qpos[j]];
+  return q;
+}
+
+void SimWorld::Impl::SetArm(const Eigen::VectorXd& q) {
+  for (int j = 0; j < arm->dof(); ++j) {
+    data->qpos[arm_qpos[j]] = q[j];
+    data->qvel[arm_dof[j]] = 0.0;
+  }
+  CommandArm(q, Eigen::VectorXd::Zero(arm->dof()));
+}
+
+// The servo: τ = kp·(ctrl − q) − b·q̇ with the joint's damping b; the target
+// shifted by b·q̇*/kp makes it τ = kp·(q* − q) + b·(q̇* − q̇), so the arm
+// tracks a moving target without lag.
+void SimWorld::Impl::CommandArm(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  for (int j = 0; j < arm->dof(); ++j) {
+    const double b = model->dof_damping[arm_dof[j]];
+    data->ctrl[arm_actuator[j]] = q[j] + b * qd[j] / internal::kArmKp_n_m_rad;
+  }
+}
+
+int SimWorld::Impl::ArmContact() const {
+  for (int c = 0; c < data->ncon; ++c) {
+    const mjContact& contact = data->contact[c];
+    const bool arm1 = arm_geom[contact.geom1] != 0;
+    const bool arm2 = arm_geom[contact.geom2] != 0;
+    if (arm1 == arm2) continue;
+    const int other = arm1 ? contact.geom2 : contact.geom1;
+    if (other == table_geom) return -1;
+    const int object = object_of_body[model->geom_bodyid[other]];
+    if (object >= 0) return object;
+  }
+  return -2;
+}
+
+SimWorld::Impl::Track SimWorld::Impl::TrackArm(const std::vector<Eigen::VectorXd>& targets,
+                                               bool stop_at_hand_contact, bool stop_at_arm_contact,
+                                               int* touched) {
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(arm->dof());
+  const auto hold = [&]() { CommandArm(ArmQ(), zero); };
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const Eigen::VectorXd& next = k + 1 < targets.size() ? targets[k + 1] : targets[k];
+    CommandArm(targets[k], (next - targets[k]) / dt());
+    Step();
+    if (stop_at_arm_contact) {
+      const int contact = ArmContact();
+      if (contact >= -1) {
+        if (touched != nullptr) *touched = contact;
+        hold();
+        return Track::kArmContact;
+      }
+    }
+    if (stop_at_hand_contact) {
+      const HandContacts contacts = CurrentHandContacts();
+      if (contacts.any) {
+        if (touched != nullptr) *touched = contacts.object;
+        hold();
+        for (int step = Steps(kMoveSettle_s); step > 0; --step) Step();
+        return Track::kHandContact;
+      }
+    }
+  }
+  if (!targets.empty()) CommandArm(targets.back(), zero);
+  for (int step = Steps(kMoveSettle_s); step > 0; --step) Step();
+  return Track::kDone;
+}
+
+namespace {
+
+ArmMotionOptions ArmMotion(const PhysicsOptions& options) {
+  ArmMotionOptions motion;
+  motion.hand_speed_m_s = options.hand_speed_m_s;
+  motion.timestep_s = options.timestep_s;
+  return motion;
+}
+
+}  // namespace
+
+void SimWorld::Impl::ReturnArmHome() {
+  for (int side = 0; side < 2; ++side)
+    data->ctrl[finger_actuator[side]] = 0.5 * options.max_opening_m;
+  for (int step = Steps(kOpenBeforeRetreat_s); step > 0; --step) Step();
+  TrackArm(PlanArmReturn(*arm, ArmQ(), kRetreat_m, ArmMotion(options)), false, false);
+}
+
+GraspOutcome SimWorld::Impl::ExecuteWithArm(const Eigen::Isometry3d& X_WG, double pregrasp_m,
+                                            double opening_m) {
+  const GraspMoves moves = PlanMoves(X_WG, pregrasp_m);
+  const ArmMotionOptions motion = ArmMotion(options);
+  GraspOutcome outcome;
+  const auto finish = [&](GraspResult result, int object, bool moved) {
+    outcome.result = result;
+    outcome.object = object;
+    outcome.opening_m = Opening();
+    if (moved) ReturnArmHome();
+    StepUntilRest(kAfterGraspSettle_s);
+    RemoveFallen();
+    mj_forward(model, data);
+    return outcome;
+  };
+  const ArmPlan plan =
+      PlanArmAttempt(*arm, ArmQ(), moves.X_WP, X_WG, moves.lift_W, opening_m, observed, motion);
+  if (plan.failure != ArmPlanFailure::kNone) {
+    outcome.unreachable_reason = ArmPlanFailureName(plan.failure);
+    return finish(GraspResult::kUnreachable, -1, false);
+  }
+  outcome.detour = plan.detour;
+
+  // To the pre-grasp, open: anything the hand touches on the way aborts.
+  SetFingers(opening_m);
+  int touched = -1;
+  Track track = TrackArm(plan.transfer, true, true, &touched);
+  if (track == Track::kArmContact) return finish(GraspResult::kArmCollision, touched, true);
+  if (track == Track::kHandContact) return finish(GraspResult::kCollisionAtPregrasp, touched, true);
+
+  // The approach (to the first contact if stop_approach_at_contact).
+  track = TrackArm(plan.approach, options.stop_approach_at_contact, true, &touched);
+  if (track == Track::kArmContact) return finish(GraspResult::kArmCollision, touched, true);
+  const bool stopped_short = track == Track::kHandContact;
+  outcome.approach_shortfall_m =
+      std::max(0.0, (X_WG.translation() - HandPosition()).dot(moves.approach_W));
+  CloseFingers();
+  int object = -1;
+  if (!Held(&object)) return finish(GraspResult::kMissed, object, true);
+
+  // The lift: from where the approach stopped short at a contact (planned
+  // again there), else the planned one.
+  std::vector<Eigen::VectorXd> lift;
+  const Eigen::Isometry3d X_WH = arm->HandPose(ArmQ());
+  if (!stopped_short) {
+    lift = plan.lift;
+  } else if (!PlanArmLine(*arm, ArmQ(), X_WH, moves.lift_W, ObstaclePoints(), motion, &lift)) {
+    // (Rare: the line from here leaves the reach.) The planned lift, moved
+    // in joint space to start where the arm is.
+    const Eigen::VectorXd offset =
+        ArmQ() - (plan.approach.empty() ? plan.transfer.back() : plan.approach.back());
+    lift = plan.lift;
+    for (Eigen::VectorXd& q : lift) q += offset;
+  }
+  std::vector<Eigen::Vector3d> before_lift;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    before_lift.push_back(Eigen::Vector3d(data->qpos + ids[i].qpos));
+  }
+  track = TrackArm(lift, false, true, &touched);
+  if (track == Track::kArmContact) return finish(GraspResult::kArmCollision, touched, true);
+  for (int step = Steps(kHoldCheck_s); step > 0; --step) Step();
+  int held = -1;
+  if (!Held(&held) ||
+      (Eigen::Vector3d(data->qpos + ids[held].qpos) - before_lift[held]).dot(moves.lift_W) <
+          kLiftedShare * kLift_m * kLift_m) {
+    return finish(GraspResult::kSlipped, object, true);
+  }
+  Remove(held);
+  return finish(GraspResult::kSuccess, held, true);
+}
+
 GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregrasp_m,
                                     double pre_shape_width_m) {
   if (!IsRigidTransform(X_WG)) {
@@ -201,6 +355,7 @@ GraspOutcome SimWorld::ExecuteGrasp(const Eigen::Isometry3d& X_WG, double pregra
   const double opening_m = pre_shape_width_m > 0.0 ? std::min(w.options.max_opening_m,
                                                               pre_shape_width_m + kPreShapeMargin_m)
                                                    : w.options.max_opening_m;
+  if (w.arm) return w.ExecuteWithArm(X_WG, pregrasp_m, opening_m);
   const GraspMoves moves = PlanMoves(X_WG, pregrasp_m);
 
   // Every attempt ends alike: the opening noted, the hand parked, the rest settled.

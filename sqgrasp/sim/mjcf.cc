@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "sqgrasp/geometry/mesh.h"
+#include "sqgrasp/sim/arm.h"
 #include "sqgrasp/sim/internal/mujoco_pose.h"
 #include "sqgrasp/sim/internal/world_layout.h"
 
@@ -55,6 +56,27 @@ constexpr double kFingerKp_n_m = 35000.0;
 constexpr double kFingerClosingSpeed_m_s = 0.1;
 constexpr double kWeldTimeConstTimesteps = 2.5;
 
+// The arm (docs/sim.md "An arm in the loop"): nested bodies, one per joint,
+// its capsules as geoms (MuJoCo infers the masses at water's density),
+// hinge joints with the robot's limits, position servos with feed-forward
+// (SimWorld::Impl::TrackArm) and gravity compensation. Armature 1 kg·m²
+// (about a geared motor's reflected inertia) keeps the stiff servos stable
+// at the 2 ms step: ω·dt = √(kp/armature)·dt ≈ 0.14; the joint damping is
+// critical for it (implicit in MuJoCo's Euler step). The servo force is
+// capped at kArmMaxTorque_nm.
+constexpr double kArmArmature = 1.0;
+
+constexpr double kArmMaxTorque_nm = 150.0;
+constexpr double kArmMass_kg = 0.1;  // bodies without a capsule
+
+// Collision bits (contype / conaffinity): objects 1/3, the table 1/5, the
+// hand and the walls 1/1; arm capsules 2/0, those RobotModel checks against
+// the table 6/0. So the arm touches objects (bit 2) and, with its
+// table-checked capsules only (bit 4), the table, but neither the hand, the
+// walls nor itself (self-collision is RobotModel's, checked when planning).
+constexpr const char* kObjectBits = "contype=\"1\" conaffinity=\"3\"";
+constexpr const char* kTableBits = "contype=\"1\" conaffinity=\"5\"";
+
 // Buffer sizes. MuJoCo 2.2 allocates njmax² numbers (efc_AR) whatever the
 // solver, and its automatic stack is about 5·njmax²: both take hundreds of
 // megabytes and seconds to clear unless kept small. Peak use in piles of 5
@@ -70,9 +92,9 @@ BufferSizes Buffers(const std::vector<ObjectType>& objects) {
   std::size_t parts = 0;
   for (const ObjectType& type : objects) parts += type.collision_parts.size();
   BufferSizes sizes;
-  sizes.contacts = static_cast<int>(100 + 40 * objects.size() + parts);
+  sizes.contacts = static_cast<int>(120 + 40 * objects.size() + parts);
   sizes.rows = 4 * sizes.contacts;
-  const int nv = static_cast<int>(6 * objects.size() + 8);
+  const int nv = static_cast<int>(6 * objects.size() + 8 + 7);  // + an arm's joints
   sizes.stack = 100000 + 50 * sizes.rows + 20 * nv * nv;
   return sizes;
 }
@@ -136,8 +158,8 @@ void WriteMeshAssets(const std::vector<ObjectType>& objects, Xml* x) {
 
 // The table plane and, for a pile, the four walls of its box.
 void WriteTable(bool walls, Xml* x) {
-  *x << "    <geom name=\"table\" type=\"plane\" size=\"" << kTableHalfSize_m << ' '
-     << kTableHalfSize_m << " 0.01\"/>\n";
+  *x << "    <geom name=\"table\" type=\"plane\" " << kTableBits << " size=\"" << kTableHalfSize_m
+     << ' ' << kTableHalfSize_m << " 0.01\"/>\n";
   if (!walls) return;
   const double offset = kWallInnerHalf_m + 0.5 * kWallThickness_m;
   const double length = kWallInnerHalf_m + kWallThickness_m;
@@ -169,8 +191,8 @@ void WriteObjectBodies(const std::vector<ObjectType>& objects,
     for (std::size_t k = 0; k < type.collision_parts.size(); ++k) {
       // Mass shared by volume (equally if the parts' volumes are unknown).
       const double share = total > 0.0 ? volumes[k] / total : 1.0 / volumes.size();
-      *x << "      <geom type=\"mesh\" mesh=\"o" << i << "_p" << k << "\" mass=\""
-         << type.mass_kg * share << "\"/>\n";
+      *x << "      <geom type=\"mesh\" " << kObjectBits << " mesh=\"o" << i << "_p" << k
+         << "\" mass=\"" << type.mass_kg * share << "\"/>\n";
     }
     *x << "    </body>\n";
   }
@@ -207,33 +229,89 @@ void WriteFinger(const PhysicsOptions& options, int side, Xml* x) {
   *x << "      </body>\n";
 }
 
-// The hand in frame G, parked: its mocap target, the palm behind the
-// fingers (fingertips at z = tip, fingers back to the palm), the fingers.
-void WriteHand(const PhysicsOptions& options, Xml* x) {
+// The hand's bodies in frame G (the palm behind the fingers: fingertips at
+// z = tip, fingers back to the palm, and the fingers), inside a body at G.
+void WriteHandGeoms(const PhysicsOptions& options, Xml* x) {
   const double tip = options.tcp_from_fingertip_m;
   const double depth = options.finger_depth_m;
   const Eigen::Vector3d palm_half = 0.5 * options.palm_size_m;
+  *x << "      <geom name=\"palm\" type=\"box\" size=\"";
+  x->Vec(palm_half) << "\" pos=\"0 0 " << tip - depth - palm_half.z() << "\" mass=\""
+                    << kPalmMass_kg << "\"/>\n";
+  for (int side = 0; side < 2; ++side) WriteFinger(options, side, x);
+}
+
+// The free hand, parked: its mocap target and the hand on a free joint.
+void WriteHand(const PhysicsOptions& options, Xml* x) {
   *x << "    <body name=\"" << kHandTargetBody << "\" mocap=\"true\" pos=\"";
   x->Vec(kHandParking_W) << "\"/>\n";
   *x << "    <body name=\"" << kHandBody << "\" pos=\"";
   x->Vec(kHandParking_W) << "\">\n"
-                         << "      <freejoint/>\n"
-                         << "      <geom name=\"palm\" type=\"box\" size=\"";
-  x->Vec(palm_half) << "\" pos=\"0 0 " << tip - depth - palm_half.z() << "\" mass=\""
-                    << kPalmMass_kg << "\"/>\n";
-  for (int side = 0; side < 2; ++side) WriteFinger(options, side, x);
+                         << "      <freejoint/>\n";
+  WriteHandGeoms(options, x);
   *x << "    </body>\n";
 }
 
-// The weld of the hand to its target, the fingers' mutual exclusion and
-// their position servos.
+void WriteArmCapsule(const SimArm::BodyCapsule& c, int index, const Eigen::Isometry3d& X, Xml* x) {
+  *x << "      <geom name=\"" << ArmGeomName(index) << "\" type=\"capsule\" contype=\""
+     << (c.plane_checked ? 6 : 2) << "\" conaffinity=\"0\" size=\"" << c.radius << "\" fromto=\"";
+  x->Vec(X * c.a) << ' ';
+  x->Vec(X * c.b) << "\"/>\n";
+}
+
+// The arm: its base's capsules in the world body, then one nested body per
+// joint (at X_PJ of its parent, B's at X_WB for the first), the hand mounted
+// in the last at X_JlastG.
+void WriteArm(const PhysicsOptions& options, const SimArm& arm, Xml* x) {
+  const std::vector<SimArm::BodyCapsule>& capsules = arm.body_capsules();
+  for (std::size_t c = 0; c < capsules.size(); ++c) {
+    if (capsules[c].joint < 0) WriteArmCapsule(capsules[c], static_cast<int>(c), arm.X_WB(), x);
+  }
+  const std::vector<ChainJoint>& joints = arm.robot().chain().joints();
+  const double damping = 2.0 * std::sqrt(kArmKp_n_m_rad * kArmArmature);
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const Eigen::Isometry3d X = j == 0 ? arm.X_WB() * joints[j].X_PJ : joints[j].X_PJ;
+    *x << "    <body name=\"" << ArmBodyName(static_cast<int>(j)) << "\" pos=\"";
+    x->Vec(X.translation()) << "\" quat=\"";
+    x->Quat(X.linear()) << "\">\n";
+    *x << "      <joint name=\"" << ArmBodyName(static_cast<int>(j)) << "\" type=\""
+       << (joints[j].type == JointType::kPrismatic ? "slide" : "hinge") << "\" axis=\"";
+    x->Vec(joints[j].axis_J) << "\" limited=\""
+                             << (joints[j].type == JointType::kContinuous ? "false" : "true")
+                             << "\" range=\"" << joints[j].lower << ' ' << joints[j].upper
+                             << "\" armature=\"" << kArmArmature << "\" damping=\"" << damping
+                             << "\"/>\n";
+    bool any = false;
+    for (std::size_t c = 0; c < capsules.size(); ++c) {
+      if (capsules[c].joint != static_cast<int>(j)) continue;
+      WriteArmCapsule(capsules[c], static_cast<int>(c), Eigen::Isometry3d::Identity(), x);
+      any = true;
+    }
+    if (!any) {
+      *x << "      <inertial pos=\"0 0 0\" mass=\"" << kArmMass_kg
+         << "\" diaginertia=\"0.001 0.001 0.001\"/>\n";
+    }
+  }
+  const Eigen::Isometry3d X_JG = arm.X_JlastG();
+  *x << "    <body name=\"" << kHandBody << "\" pos=\"";
+  x->Vec(X_JG.translation()) << "\" quat=\"";
+  x->Quat(X_JG.linear()) << "\">\n";
+  WriteHandGeoms(options, x);
+  *x << "    </body>\n";
+  for (std::size_t j = 0; j < joints.size(); ++j) *x << "    </body>\n";
+}
+
+// The weld of the free hand to its target, the fingers' mutual exclusion,
+// their position servos and the arm's.
 void WriteConstraintsAndActuators(const PhysicsOptions& options, Xml* x) {
   const double half_stroke = 0.5 * options.max_opening_m;
-  *x << "  <equality>\n"
-     << "    <weld body1=\"" << kHandTargetBody << "\" body2=\"" << kHandBody << "\" solref=\""
-     << kWeldTimeConstTimesteps * options.timestep_s << " 1\"/>\n"
-     << "  </equality>\n"
-     << "  <contact>\n"
+  if (!options.arm) {
+    *x << "  <equality>\n"
+       << "    <weld body1=\"" << kHandTargetBody << "\" body2=\"" << kHandBody << "\" solref=\""
+       << kWeldTimeConstTimesteps * options.timestep_s << " 1\"/>\n"
+       << "  </equality>\n";
+  }
+  *x << "  <contact>\n"
      << "    <exclude body1=\"" << kFingerNames[0] << "\" body2=\"" << kFingerNames[1] << "\"/>\n"
      << "  </contact>\n"
      << "  <actuator>\n";
@@ -242,6 +320,11 @@ void WriteConstraintsAndActuators(const PhysicsOptions& options, Xml* x) {
        << "\" ctrllimited=\"true\" ctrlrange=\"0 " << half_stroke
        << "\" forcelimited=\"true\" forcerange=\"" << -options.finger_force_n << ' '
        << options.finger_force_n << "\"/>\n";
+  }
+  for (int j = 0; options.arm && j < options.arm->dof(); ++j) {
+    *x << "    <position name=\"" << ArmBodyName(j) << "\" joint=\"" << ArmBodyName(j) << "\" kp=\""
+       << kArmKp_n_m_rad << "\" forcelimited=\"true\" forcerange=\"" << -kArmMaxTorque_nm << ' '
+       << kArmMaxTorque_nm << "\"/>\n";
   }
   *x << "  </actuator>\n";
 }
@@ -258,7 +341,11 @@ std::string WorldMjcf(const std::vector<ObjectType>& objects,
   x << "  <worldbody>\n";
   WriteTable(walls, &x);
   WriteObjectBodies(objects, X_WO, &x);
-  WriteHand(options, &x);
+  if (options.arm) {
+    WriteArm(options, *options.arm, &x);
+  } else {
+    WriteHand(options, &x);
+  }
   x << "  </worldbody>\n";
   WriteConstraintsAndActuators(options, &x);
   x << "</mujoco>\n";

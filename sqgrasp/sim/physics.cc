@@ -121,9 +121,32 @@ SimWorld::Impl::Impl(std::vector<ObjectType> objects_in, const std::vector<Eigen
     wall_geoms.push_back(mj_name2id(model, mjOBJ_GEOM, internal::WallGeomName(w).c_str()));
   }
   hand_body = mj_name2id(model, mjOBJ_BODY, internal::kHandBody);
-  hand_qpos = model->jnt_qposadr[model->body_jntadr[hand_body]];
-  hand_dof = model->jnt_dofadr[model->body_jntadr[hand_body]];
-  hand_mocap = model->body_mocapid[mj_name2id(model, mjOBJ_BODY, internal::kHandTargetBody)];
+  arm = options.arm;
+  if (!arm) {
+    hand_qpos = model->jnt_qposadr[model->body_jntadr[hand_body]];
+    hand_dof = model->jnt_dofadr[model->body_jntadr[hand_body]];
+    hand_mocap = model->body_mocapid[mj_name2id(model, mjOBJ_BODY, internal::kHandTargetBody)];
+  }
+  table_geom = mj_name2id(model, mjOBJ_GEOM, "table");
+  arm_geom.assign(model->ngeom, 0);
+  if (arm) {
+    for (int j = 0; j < arm->dof(); ++j) {
+      const std::string name = internal::ArmBodyName(j);
+      const int joint = mj_name2id(model, mjOBJ_JOINT, name.c_str());
+      arm_qpos.push_back(model->jnt_qposadr[joint]);
+      arm_dof.push_back(model->jnt_dofadr[joint]);
+      arm_actuator.push_back(mj_name2id(model, mjOBJ_ACTUATOR, name.c_str()));
+      const int body = mj_name2id(model, mjOBJ_BODY, name.c_str());
+      // Gravity compensation, as for the hand.
+      data->xfrc_applied[6 * body + 2] = model->body_mass[body] * internal::kGravity_m_s2;
+    }
+    for (std::size_t c = 0; c < arm->body_capsules().size(); ++c) {
+      arm_geom[mj_name2id(model, mjOBJ_GEOM, internal::ArmGeomName(static_cast<int>(c)).c_str())] =
+          1;
+    }
+  }
+  geom_contype.assign(model->geom_contype, model->geom_contype + model->ngeom);
+  geom_conaffinity.assign(model->geom_conaffinity, model->geom_conaffinity + model->ngeom);
   for (int side = 0; side < 2; ++side) {
     const char* finger = internal::kFingerNames[side];
     finger_body[side] = mj_name2id(model, mjOBJ_BODY, finger);
@@ -137,6 +160,7 @@ SimWorld::Impl::Impl(std::vector<ObjectType> objects_in, const std::vector<Eigen
     data->xfrc_applied[6 * body + 2] = model->body_mass[body] * internal::kGravity_m_s2;
   }
   SetFingers(0.5 * options.max_opening_m);
+  if (arm) SetArm(arm->home());
   mj_forward(model, data);
 }
 
@@ -148,8 +172,8 @@ SimWorld::Impl::~Impl() {
 void SimWorld::Impl::SetCollisions(int body, bool on) {
   for (int g = model->body_geomadr[body]; g < model->body_geomadr[body] + model->body_geomnum[body];
        ++g) {
-    model->geom_contype[g] = on ? 1 : 0;
-    model->geom_conaffinity[g] = on ? 1 : 0;
+    model->geom_contype[g] = on ? geom_contype[g] : 0;
+    model->geom_conaffinity[g] = on ? geom_conaffinity[g] : 0;
   }
 }
 
@@ -300,5 +324,22 @@ void SimWorld::RemoveObject(int i) {
 }
 
 double SimWorld::time_s() const { return impl_->data->time; }
+
+void SimWorld::SetObservedPoints(const std::vector<Eigen::Vector3d>& points_W) {
+  if (impl_->arm) impl_->observed = ObstaclePoints(points_W);
+}
+
+Eigen::Isometry3d SimWorld::HandPose() const {
+  const int body = impl_->hand_body;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const double* m = impl_->data->xmat + 9 * body;
+  X.linear() << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+  X.translation() = Eigen::Vector3d(impl_->data->xpos + 3 * body);
+  return X;
+}
+
+Eigen::VectorXd SimWorld::ArmConfiguration() const {
+  return impl_->arm ? impl_->ArmQ() : Eigen::VectorXd();
+}
 
 }  // namespace sqgrasp::sim

@@ -10,6 +10,8 @@
 
 namespace sqgrasp::sim {
 
+class SimArm;  // sim/arm.h
+
 /// Physics settings (MuJoCo 2.2.2). The hand defaults are the Franka hand's,
 /// as in the grasp module's "franka" GripperPreset (docs/grasps.md).
 struct PhysicsOptions {
@@ -41,6 +43,9 @@ struct PhysicsOptions {
   /// pushes on until blocked (a stiffer protocol that favours grasps whose
   /// fingers brush a neighbour).
   bool stop_approach_at_contact = true;
+  /// The arm carrying the hand (docs/sim.md "An arm in the loop"); null: the
+  /// free-floating hand.
+  std::shared_ptr<const SimArm> arm;
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
@@ -85,7 +90,16 @@ enum class GraspResult {
   kCollisionAtPregrasp,  ///< the hand touched something at the pre-grasp (attempt aborted)
   kMissed,               ///< closed on nothing (opening ≤ 10 % or no contact)
   kSlipped,              ///< held at closing, lost during the lift
+  /// With an arm: no collision-free IK or path was found; nothing moved.
+  kUnreachable,
+  /// With an arm: an arm link touched an object or the table while moving
+  /// (the attempt stops there).
+  kArmCollision,
 };
+/// Every GraspResult, in declaration order.
+inline constexpr GraspResult kAllGraspResults[] = {
+    GraspResult::kSuccess, GraspResult::kCollisionAtPregrasp, GraspResult::kMissed,
+    GraspResult::kSlipped, GraspResult::kUnreachable,         GraspResult::kArmCollision};
 const char* GraspResultName(GraspResult result);  // "success", "collision_at_pregrasp", ...
 
 struct GraspOutcome {
@@ -98,6 +112,11 @@ struct GraspOutcome {
   /// contact, or blocked), metres; 0 when it got there or was aborted at the
   /// pre-grasp.
   double approach_shortfall_m = 0.0;
+  /// With an arm: why it was kUnreachable (ArmPlanFailureName(): e.g.
+  /// "no_ik_pregrasp"), empty otherwise; and whether the move to the
+  /// pre-grasp needed the raised detour.
+  std::string unreachable_reason;
+  bool detour = false;
 };
 
 /// A round's world: a table whose top is the plane z = 0 of the world frame
@@ -174,6 +193,18 @@ class SimWorld {
   /// hand is then parked out of the scene and the other objects settle (at
   /// most 1 s; objects pushed out of the workspace are removed).
   ///
+  /// With an arm (PhysicsOptions::arm) the hand is never placed: the attempt
+  /// is planned first from the arm's configuration (home after every
+  /// attempt) — IK for the pre-grasp nearest it, a straight joint move
+  /// checked against the arm's capsules, the table and the observed points
+  /// (SetObservedPoints), else one through the hand raised to 0.35 m, and the
+  /// approach and the lift as Cartesian lines through IK — and kUnreachable
+  /// when any part fails. Then the position-controlled joints execute it;
+  /// the hand touching anything before the pre-grasp is
+  /// kCollisionAtPregrasp, an arm link touching an object or the table is
+  /// kArmCollision. Afterwards the hand opens, retreats 0.1 m up and the arm
+  /// goes home.
+  ///
   /// `pre_shape_width_m` > 0 pre-shapes the hand: it opens to
   /// min(max_opening_m, pre_shape_width_m + kPreShapeMargin_m) instead of
   /// fully, at the pre-grasp and through the approach (a planner that knows
@@ -184,6 +215,14 @@ class SimWorld {
                             double pre_shape_width_m = 0.0);
   /// What a pre-shaped hand opens beyond the width asked for (5 mm a side), m.
   static constexpr double kPreShapeMargin_m = 0.01;
+
+  /// With an arm: the planner's world its motions are checked against (the
+  /// observed points, W), replaced by each call; ignored without an arm.
+  void SetObservedPoints(const std::vector<Eigen::Vector3d>& points_W);
+  /// X_WG of the hand now (MuJoCo's pose of the hand's body).
+  Eigen::Isometry3d HandPose() const;
+  /// With an arm: its joint angles now (empty without one).
+  Eigen::VectorXd ArmConfiguration() const;
 
   /// Simulated seconds so far.
   double time_s() const;

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "sqgrasp/geometry/pose.h"
+#include "sqgrasp/sim/arm.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -52,11 +53,20 @@ Json AttemptJson(const AttemptRecord& a, bool exact) {
           {"planning_ms", a.planning_ms}};
 }
 
+// With an arm, what the attempt's motion planning said.
+void AddArmFields(const AttemptRecord& a, Json* json) {
+  (*json)["unreachable_reason"] = a.outcome.unreachable_reason;
+  (*json)["detour"] = a.outcome.detour;
+}
+
 // A round; `exact` (a shard's document) adds what the summary needs and the
 // document does not otherwise keep.
-Json RoundJson(std::size_t r, const RoundRecord& round, bool exact) {
+Json RoundJson(std::size_t r, const RoundRecord& round, bool exact, bool arm) {
   Json attempts = Json::array();
-  for (const AttemptRecord& a : round.attempts) attempts.push_back(AttemptJson(a, exact));
+  for (const AttemptRecord& a : round.attempts) {
+    attempts.push_back(AttemptJson(a, exact));
+    if (arm) AddArmFields(a, &attempts.back());
+  }
   Json json = {{"round", round.index >= 0 ? static_cast<std::size_t>(round.index) : r},
                {"seed", round.seed},
                {"objects", round.objects},
@@ -69,8 +79,11 @@ Json RoundJson(std::size_t r, const RoundRecord& round, bool exact) {
 }
 
 // Attempts per outcome name, plus "no_grasp" for rounds that ended without one.
+// The arm's outcomes are always present (0 when none), so that readers can
+// tell a free hand's run from an arm's that never failed so.
 std::map<std::string, int> OutcomeCounts(const std::vector<RoundRecord>& rounds) {
-  std::map<std::string, int> counts;
+  std::map<std::string, int> counts = {{GraspResultName(GraspResult::kUnreachable), 0},
+                                       {GraspResultName(GraspResult::kArmCollision), 0}};
   for (const RoundRecord& round : rounds) {
     for (const AttemptRecord& a : round.attempts) ++counts[GraspResultName(a.outcome.result)];
     if (round.end_reason == "no_grasp") ++counts["no_grasp"];
@@ -92,8 +105,22 @@ Json PlanningMsJson(const std::vector<RoundRecord>& rounds) {
           {"views", planning_ms.size()}};
 }
 
+// The arm of a run: null for the free hand.
+Json ArmJson(const PhysicsOptions& physics) {
+  if (!physics.arm) return nullptr;
+  const SimArm& arm = *physics.arm;
+  const Eigen::Vector4d q = QuaternionWxyz(arm.X_WB().linear());
+  const Eigen::Vector3d p = arm.X_WB().translation();
+  return {{"robot", arm.spec()},
+          {"name", arm.robot().name()},
+          {"base", {p.x(), p.y(), p.z(), q[0], q[1], q[2], q[3]}},
+          {"X_WB", MatrixJson(arm.X_WB())},  // exactly, for the merge
+          {"home_rad", std::vector<double>(arm.home().data(), arm.home().data() + arm.dof())}};
+}
+
 Json PhysicsJson(const PhysicsOptions& physics) {
   return {
+      {"arm", ArmJson(physics)},
       {"timestep_s", physics.timestep_s},
       {"solver_iterations", physics.solver_iterations},
       {"sliding_friction", physics.sliding_friction},
@@ -141,7 +168,8 @@ Json OptionsJson(const ClutterOptions& o) {
             {"tcp_from_fingertip_m", p.tcp_from_fingertip_m},
             {"palm_size_m", {p.palm_size_m.x(), p.palm_size_m.y(), p.palm_size_m.z()}},
             {"hand_speed_m_s", p.hand_speed_m_s},
-            {"stop_approach_at_contact", p.stop_approach_at_contact}}}};
+            {"stop_approach_at_contact", p.stop_approach_at_contact},
+            {"arm", ArmJson(p)}}}};
 }
 
 // The inverse of OptionsJson(), with the scenario and seed of the document.
@@ -191,13 +219,23 @@ ClutterOptions OptionsFrom(const Json& doc) {
   for (int i = 0; i < 3; ++i) p.at("palm_size_m").at(i).get_to(ph.palm_size_m[i]);
   p.at("hand_speed_m_s").get_to(ph.hand_speed_m_s);
   p.at("stop_approach_at_contact").get_to(ph.stop_approach_at_contact);
+  if (p.contains("arm") && !p.at("arm").is_null()) {
+    const Json& arm = p.at("arm");
+    const Json& rows = arm.at("X_WB");
+    if (rows.size() != 3) throw std::invalid_argument("the arm's X_WB does not have 3 rows");
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      if (rows.at(r).size() != 4) throw std::invalid_argument("a row of X_WB is not 4 numbers");
+      for (int c = 0; c < 4; ++c) rows.at(r).at(c).get_to(X_WB.matrix()(r, c));
+    }
+    ph.arm = SimArm::Load(arm.at("robot").get<std::string>(), X_WB, HandBoxesOf(ph));
+  }
   o.Validate();
   return o;
 }
 
 GraspResult GraspResultFrom(const std::string& name) {
-  for (const GraspResult result : {GraspResult::kSuccess, GraspResult::kCollisionAtPregrasp,
-                                   GraspResult::kMissed, GraspResult::kSlipped}) {
+  for (const GraspResult result : kAllGraspResults) {
     if (name == GraspResultName(result)) return result;
   }
   throw std::invalid_argument("outcome '" + name + "' is unknown");
@@ -229,6 +267,10 @@ RoundRecord RoundFrom(const Json& j) {
     a.at("opening_m").get_to(attempt.outcome.opening_m);
     a.at("approach_shortfall_m").get_to(attempt.outcome.approach_shortfall_m);
     a.at("planning_ms").get_to(attempt.planning_ms);
+    if (a.contains("unreachable_reason")) {
+      a.at("unreachable_reason").get_to(attempt.outcome.unreachable_reason);
+      a.at("detour").get_to(attempt.outcome.detour);
+    }
     round.attempts.push_back(attempt);
   }
   return round;
@@ -292,6 +334,19 @@ std::string ResultsJson(const std::vector<RoundRecord>& rounds, const ClutterOpt
                    {"objects_placed", summary.placed},
                    {"objects_removed", summary.removed}};
   doc["outcomes"] = OutcomeCounts(rounds);
+  if (options.physics.arm) {
+    // How the arm's motions went: detours taken, and why attempts were
+    // unreachable.
+    int detours = 0;
+    std::map<std::string, int> reasons;
+    for (const RoundRecord& round : rounds) {
+      for (const AttemptRecord& a : round.attempts) {
+        detours += a.outcome.detour;
+        if (a.outcome.result == GraspResult::kUnreachable) ++reasons[a.outcome.unreachable_reason];
+      }
+    }
+    doc["arm_motion"] = {{"detours", detours}, {"unreachable_reasons", reasons}};
+  }
   Json types = Json::array();
   for (const ObjectTypeTally& tally : SuccessPerObjectType(rounds)) {
     types.push_back(
@@ -307,7 +362,7 @@ std::string ResultsJson(const std::vector<RoundRecord>& rounds, const ClutterOpt
   doc["physics"] = PhysicsJson(options.physics);
   Json round_list = Json::array();
   for (std::size_t r = 0; r < rounds.size(); ++r) {
-    round_list.push_back(RoundJson(r, rounds[r], shard));
+    round_list.push_back(RoundJson(r, rounds[r], shard, options.physics.arm != nullptr));
   }
   doc["rounds"] = round_list;
   return doc.dump(2) + "\n";

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "sqgrasp/sim/arm.h"
+
 namespace sqgrasp::sim {
 namespace {
 
@@ -102,7 +104,8 @@ TEST(ResultsJson, RecordsTheSummaryTheRoundsAndTheRunInSchemaOrder) {
   EXPECT_EQ(doc["totals"], Json::parse(R"({"attempts": 4, "successes": 2, "objects_placed": 3,
                                            "objects_removed": 2})"));
   EXPECT_EQ(doc["outcomes"],
-            Json::parse(R"({"missed": 1, "no_grasp": 1, "slipped": 1, "success": 2})"));
+            Json::parse(R"({"arm_collision": 0, "missed": 1, "no_grasp": 1, "slipped": 1,
+                             "success": 2, "unreachable": 0})"));
   EXPECT_EQ(doc["per_object"], Json::parse(R"([{"object": "ball", "successes": 1, "attempts": 2},
                                                {"object": "box", "successes": 1, "attempts": 2}])"));
   // Views: 5, 7, 6, 9 and the round without a grasp, 4.
@@ -139,7 +142,10 @@ TEST(ResultsJson, WritesAnEmptyRunWithZeroPlanningTimes) {
   const Json doc = Json::parse(ResultsJson({}, ClutterOptions{}, "sqgrasp", ObjectSetInfo{}, 0.0));
   EXPECT_EQ(doc["scenario"], "packed");
   EXPECT_EQ(doc["rounds_run"], 0);
-  EXPECT_EQ(doc["outcomes"], Json::object());
+  // The arm's outcomes are always there.
+  EXPECT_EQ(doc["outcomes"], Json::parse(R"({"arm_collision": 0, "unreachable": 0})"));
+  EXPECT_FALSE(doc.contains("arm_motion"));
+  EXPECT_TRUE(doc["physics"]["arm"].is_null());
   EXPECT_EQ(doc["per_object"], Json::array());
   EXPECT_EQ(doc["planning_ms"], Json::parse(R"({"median": 0.0, "max": 0.0, "views": 0})"));
   EXPECT_EQ(doc["object_set"]["types"], Json::array());
@@ -253,6 +259,51 @@ TEST(MergeShardResults, WritesTheWholeRunsDocumentByteForByte) {
   EXPECT_EQ(run.options.noise.sigma_at_1m_m, 0.001);
   EXPECT_EQ(run.options.physics.palm_size_m.y(), 0.2);
   EXPECT_FALSE(run.options.physics.stop_approach_at_contact);
+}
+
+TEST(ResultsJson, AnArmsRunRecordsTheArmItsOutcomesAndMergesBack) {
+  ClutterOptions options = FourRoundOptions();
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() = Eigen::Vector3d(-0.45, 0.1, 0.0);
+  X_WB.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  options.physics.arm = SimArm::Load("ur5", X_WB, HandBoxesOf(options.physics));
+  std::vector<RoundRecord> rounds = FourRounds();
+  rounds[0].attempts[1].outcome.result = GraspResult::kUnreachable;
+  rounds[0].attempts[1].outcome.unreachable_reason = "no_path";
+  rounds[0].attempts[2].outcome.result = GraspResult::kArmCollision;
+  rounds[2].attempts[0].outcome.detour = true;
+  const std::string text = ResultsJson(rounds, options, "sqgrasp+ik-filter", Set(), 0.0);
+  const Json doc = Json::parse(text);
+  EXPECT_EQ(doc["outcomes"]["unreachable"], 1);
+  EXPECT_EQ(doc["outcomes"]["arm_collision"], 1);
+  EXPECT_EQ(doc["arm_motion"],
+            Json::parse(R"({"detours": 1, "unreachable_reasons": {"no_path": 1}})"));
+  const Json& arm = doc["physics"]["arm"];
+  EXPECT_EQ(arm["robot"], "ur5");
+  ASSERT_EQ(arm["base"].size(), 7u);
+  EXPECT_DOUBLE_EQ(arm["base"][0].get<double>(), -0.45);
+  EXPECT_EQ(arm["home_rad"].size(), 6u);
+  const Json& attempt = doc["rounds"][0]["attempts"][1];
+  EXPECT_EQ(attempt["outcome"], "unreachable");
+  EXPECT_EQ(attempt["unreachable_reason"], "no_path");
+  EXPECT_EQ(attempt["detour"], false);
+
+  // Shards of the run merge into it byte for byte, the arm loaded again.
+  Documents documents;
+  for (int index = 0; index < 2; ++index) {
+    ClutterOptions shard_options = options;
+    shard_options.shard = Shard{index, 2};
+    std::vector<RoundRecord> part;
+    for (const RoundRecord& round : rounds) {
+      if (round.index % 2 == index) part.push_back(round);
+    }
+    documents.push_back({"arm_" + std::to_string(index) + ".json",
+                         ResultsJson(part, shard_options, "sqgrasp+ik-filter", Set(), 0.0)});
+  }
+  const MergedRun run = MergeShardResults(documents);
+  ASSERT_NE(run.options.physics.arm, nullptr);
+  EXPECT_TRUE(run.options.physics.arm->X_WB().isApprox(X_WB, 1e-12));
+  EXPECT_EQ(ResultsJson(run.rounds, run.options, run.planner, run.object_set, 0.0), text);
 }
 
 TEST(MergeShardResults, RefusesShardsThatAreNotAllOfOneRun) {

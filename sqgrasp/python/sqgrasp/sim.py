@@ -88,6 +88,8 @@ _REASONS = {
     "collision_at_pregrasp": "the hand touched {touched} at the pre-grasp; the attempt was aborted",
     "missed": "the fingers closed on nothing (no object held after closing)",
     "slipped": "{object} was held at closing but lost during the lift",
+    "unreachable": "the arm found no collision-free IK or path for the grasp; nothing moved",
+    "arm_collision": "an arm link touched {touched} while moving; the attempt was stopped",
     "simulation_unstable": "MuJoCo diverged during the attempt; it is not counted and the round "
     "is over",
 }
@@ -234,7 +236,8 @@ class ClutterRemoval:
     """The clutter-removal benchmark as an environment (VGN/GIGA protocol).
 
     ClutterRemoval(scenario="packed", objects=DIR, objects_per_round=5, seed=1,
-                   max_object_width_m=0.0, options=None, **options)
+                   max_object_width_m=0.0, robot=None, robot_base=None, options=None,
+                   **options)
 
     scenario: "packed" (upright, side by side) or "pile" (dropped into a heap).
     objects: a directory of YCB-style object folders (sqgrasp-sim --objects,
@@ -246,6 +249,10 @@ class ClutterRemoval:
         rounds are seeded.
     max_object_width_m: leave out object types wider than this at the
         scenario's largest scale (--max-object-width; 0 keeps all).
+    robot, robot_base: an arm carrying the hand (sqgrasp-sim --robot and
+        --robot-base; PhysicsOptions.set_arm): ur5, ur5e, panda or a robot
+        YAML, and its (4, 4) base pose in W (None: the default base). None:
+        the free-floating hand.
     options: a ClutterOptions to start from; keyword arguments then set any
         field of ClutterOptions (max_attempts_per_round,
         max_consecutive_failures, camera_distance_m, camera_elevation_rad,
@@ -271,6 +278,8 @@ class ClutterRemoval:
         objects_per_round=5,
         seed=1,
         max_object_width_m=0.0,
+        robot=None,
+        robot_base=None,
         options=None,
         **kwargs,
     ):
@@ -289,6 +298,10 @@ class ClutterRemoval:
         options.scenario = scenario
         options.objects_per_round = objects_per_round
         options.seed = seed
+        if robot is not None or robot_base is not None:
+            physics = options.physics
+            physics.set_arm(robot, robot_base)
+            options.physics = physics
         options.validate()
         self._options = options
         if isinstance(objects, SimObjectSet):
@@ -466,7 +479,15 @@ class ClutterRemoval:
 
     # --- the benchmark ------------------------------------------------------
 
-    def run(self, planner="sqgrasp", rounds=100, progress=None, planner_name=None):
+    def run(
+        self,
+        planner="sqgrasp",
+        rounds=100,
+        progress=None,
+        planner_name=None,
+        robot_filter=True,
+        reach=None,
+    ):
         """Runs rounds 0 .. rounds-1 of the protocol and returns RESULTS.json as a dict.
 
         planner: "sqgrasp" or "baseline" (sqgrasp-sim's built-in planners, run
@@ -482,6 +503,11 @@ class ClutterRemoval:
         progress: None or a callable progress(done, total), after each round.
         planner_name: the document's "planner" (default: the built-in's name,
             or "python").
+        robot_filter, reach: with an arm, the built-in "sqgrasp" keeps the
+            grasps the arm can execute ("sqgrasp+ik-filter"); robot_filter=
+            False runs the robot-agnostic ranking (--no-robot-filter), and
+            reach (a ReachabilityMap of the same arm) adds its index to the
+            score (--reach).
 
         The document is the one sqgrasp-sim writes for the same options (all
         but wall_time_s and the planning times equal for the built-in
@@ -491,7 +517,7 @@ class ClutterRemoval:
         """
         options = self._run_options(rounds)
         if isinstance(planner, str):
-            planner = builtin_planner(planner)
+            planner = builtin_planner(planner, options.physics, robot_filter, reach)
         if isinstance(planner, SimPlanner):
             name = planner.name
         elif callable(planner):

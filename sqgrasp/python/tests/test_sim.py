@@ -60,7 +60,8 @@ def check_document(doc, rounds, seed):
     assert doc["dr"] == pytest.approx(totals["objects_removed"] / totals["objects_placed"])
     assert doc["gsr_ci95"][0] <= doc["gsr"] <= doc["gsr_ci95"][1]
     no_grasp = sum(r["end"] == "no_grasp" for r in doc["rounds"])
-    expected_outcomes = {}
+    # The arm's outcomes are always present; a free hand never has them.
+    expected_outcomes = {"unreachable": 0, "arm_collision": 0}
     for a in attempts:
         expected_outcomes[a["outcome"]] = expected_outcomes.get(a["outcome"], 0) + 1
     if no_grasp:
@@ -132,6 +133,38 @@ def test_run_with_the_builtin_planner_equals_sqgrasp_sim(tmp_path, bin_dir):
     assert without_timing(doc) == without_timing(cli)
     check_document(doc, 2, seed=3)
     assert doc["totals"]["attempts"] >= 2
+
+
+def test_an_arm_run_equals_sqgrasp_sim_with_robot(tmp_path, bin_dir):
+    out = tmp_path / "RESULTS.json"
+    subprocess.run(
+        [str(bin_dir / "sqgrasp-sim"), "--rounds", "1", "--objects", "primitives", "--seed", "4",
+         "--robot", "ur5", "-o", str(out)],
+        check=True, capture_output=True, timeout=300,
+    )
+    cli = json.loads(out.read_text())
+    env = sim.ClutterRemoval(objects="primitives", seed=4, robot="ur5")
+    assert env.options.physics.arm["robot"] == "ur5"
+    assert env.options.physics.arm["X_WB"][0, 3] == pytest.approx(-0.5)
+    doc = env.run("sqgrasp", rounds=1)
+    assert doc["planner"] == "sqgrasp+ik-filter"
+    assert doc["physics"]["arm"]["robot"] == "ur5"
+    assert without_timing(doc) == without_timing(cli)
+    check_document(doc, 1, seed=4)
+    agnostic = env.run("sqgrasp", rounds=1, robot_filter=False)
+    assert agnostic["planner"] == "sqgrasp"
+    with pytest.raises(ValueError, match="kuka"):
+        sim.ClutterRemoval(objects="primitives", robot="kuka")
+    with pytest.raises(ValueError, match="below the table"):
+        base = np.eye(4)
+        base[2, 3] = -0.3
+        sim.ClutterRemoval(objects="primitives", robot="ur5", robot_base=base)
+    with pytest.raises(ValueError, match="arm-aware"):
+        sim.ClutterRemoval(objects="primitives").run(
+            "sqgrasp",
+            rounds=1,
+            reach=sqgrasp.ReachabilityMap.build(sqgrasp.Robot.load("ur5"), resolution_m=0.2),
+        )
 
 
 def test_stepping_by_hand_records_what_run_records():

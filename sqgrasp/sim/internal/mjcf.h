@@ -26,6 +26,14 @@ inline constexpr const char* kHandTargetBody = "hand_target";
 inline constexpr const char* kFingerNames[2] = {"finger_l", "finger_r"};
 inline std::string ObjectBodyName(std::size_t i) { return "o" + std::to_string(i); }
 inline std::string WallGeomName(int w) { return "wall" + std::to_string(w); }
+/// With an arm: the body, hinge and position servo of joint j are "arm<j>",
+/// capsule c of the robot is geom "arm_g<c>", and the hand (no free joint)
+/// is body "hand" inside the last joint's body.
+inline std::string ArmBodyName(int j) { return "arm" + std::to_string(j); }
+inline std::string ArmGeomName(int c) { return "arm_g" + std::to_string(c); }
+/// Arm servo stiffness, N·m/rad (the feed-forward of SimWorld's TrackArm
+/// needs it with the joint damping).
+inline constexpr double kArmKp_n_m_rad = 5000.0;
 
 /// The MJCF text of a world: the table, the pile's walls if `walls`, the
 /// objects as free bodies at X_WO (each convex part a mesh geom whose hull

@@ -10,10 +10,12 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <vector>
 
+#include "sqgrasp/sim/arm.h"
 #include "sqgrasp/sim/object_set.h"
 #include "sqgrasp/sim/physics.h"
 
@@ -70,6 +72,15 @@ struct SimWorld::Impl {
   int finger_qpos[2] = {-1, -1};
   int finger_dof[2] = {-1, -1};
   int finger_actuator[2] = {-1, -1};
+  // The arm (null without one): its joints' qpos and dof addresses, servos,
+  // which geoms are its capsules, and the planner's world.
+  std::shared_ptr<const SimArm> arm;
+  std::vector<int> arm_qpos, arm_dof, arm_actuator;
+  std::vector<char> arm_geom;
+  int table_geom = -1;
+  ObstaclePoints observed;
+  // Each geom's collision bits as compiled (SetCollisions restores them).
+  std::vector<int> geom_contype, geom_conaffinity;
 
   // The world (physics.cc).
 
@@ -118,7 +129,10 @@ struct SimWorld::Impl {
   /// Teleports the hand (and its target) to X_WG, no velocity.
   void PlaceHand(const Eigen::Isometry3d& X_WG);
   void ParkHand();
-  Eigen::Vector3d HandPosition() const { return Eigen::Vector3d(data->qpos + hand_qpos); }
+  Eigen::Vector3d HandPosition() const {
+    return arm ? Eigen::Vector3d(data->xpos + 3 * hand_body)
+               : Eigen::Vector3d(data->qpos + hand_qpos);
+  }
   /// Moves the hand's target in a straight line to p_W at hand_speed_m_s
   /// (stopping once the hand touches anything if stop_at_contact).
   void MoveHand(const Eigen::Vector3d& p_W, bool stop_at_contact = false);
@@ -128,6 +142,27 @@ struct SimWorld::Impl {
     return body == hand_body || body == finger_body[0] || body == finger_body[1];
   }
   HandContacts CurrentHandContacts() const;
+
+  // The arm (hand.cc).
+
+  Eigen::VectorXd ArmQ() const;
+  /// Teleports the arm to q at rest, its servos holding it (construction).
+  void SetArm(const Eigen::VectorXd& q);
+  /// Servo targets q (and feed-forward of the joint speed qd).
+  void CommandArm(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+  enum class Track { kDone, kHandContact, kArmContact };
+  /// Steps through `targets` (one per step); stops at the first contact of
+  /// an arm link with an object or the table if `stop_at_arm_contact` (the
+  /// touched object or -1 in *touched), or of the hand with anything if
+  /// `stop_at_hand_contact`, holding where the arm is.
+  Track TrackArm(const std::vector<Eigen::VectorXd>& targets, bool stop_at_hand_contact,
+                 bool stop_at_arm_contact, int* touched = nullptr);
+  /// An arm capsule touching an object (its index) or the table (-1); -2: none.
+  int ArmContact() const;
+  /// Opens the hand, retreats and drives the arm home.
+  void ReturnArmHome();
+  GraspOutcome ExecuteWithArm(const Eigen::Isometry3d& X_WG, double pregrasp_m, double opening_m);
+
   /// Held: touching an object with the fingers open over 10 % of the
   /// maximum; `object` is the one touched (HandContacts::object).
   bool Held(int* object) const;
