@@ -3,35 +3,26 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/sim/clutter_removal.h"
+#include "sqgrasp/sim/depth_renderer.h"
 #include "sqgrasp/sim/object_set.h"
 #include "sqgrasp/sim/physics.h"
+#include "sqgrasp/testing/sim_poses.h"
 
 namespace sqgrasp::sim {
 namespace {
 
+using test::TopDownGrasp;
+using test::Translation;
 using testing::HasSubstr;
-
-Eigen::Isometry3d Translation(double x, double y, double z) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
-
-// A top-down grasp at p_W: approach −z of W, closing along y of W.
-Eigen::Isometry3d TopDownGrasp(const Eigen::Vector3d& p_W) {
-  Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
-  X_WG.linear().col(2) = -Eigen::Vector3d::UnitZ();
-  X_WG.linear().col(1) = Eigen::Vector3d::UnitY();
-  X_WG.linear().col(0) = X_WG.linear().col(1).cross(X_WG.linear().col(2));
-  X_WG.translation() = p_W;
-  return X_WG;
-}
 
 PhysicsOptions WithArm(const std::string& robot) {
   PhysicsOptions options;
@@ -191,6 +182,57 @@ TEST(SimArm, RejectsABaseBelowTheTableAndAnUnknownRobot) {
   EXPECT_THAT([&] { SimArm::Load("ur5", Translation(-0.5, 0, -0.2), hand); },
               testing::ThrowsMessage<std::invalid_argument>(HasSubstr("below the table")));
   EXPECT_THROW(SimArm::Load("nonexistent-robot", std::nullopt, hand), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sqgrasp::sim
+
+namespace sqgrasp::sim {
+namespace {
+
+// The arm-aware planner on a rendered view of two boxes: every grasp it
+// proposes has a motion the simulator's planner finds (from home, against
+// the view's points), and with the arm standing out of reach it proposes
+// none where the robot-agnostic planner proposes some.
+TEST(ArmAwarePlanner, ProposesOnlyGraspsTheArmCanExecute) {
+  const ObjectType box = MakeBox({0.05, 0.06, 0.08}, 0.2);
+  auto world =
+      SimWorld::Create({box, box}, {Translation(0.04, 0.02, 0.04), Translation(-0.06, -0.05, 0.04)},
+                       PhysicsOptions{});
+  world->Settle(0.5);
+  const Eigen::Isometry3d X_WC =
+      LookAtCamera(Eigen::Vector3d(0, 0, 0.05), 0.6, 1.0471975511965976, 2.0);
+  std::vector<std::pair<const TriangleMesh*, Eigen::Isometry3d>> meshes;
+  for (int i = 0; i < 2; ++i) meshes.push_back({&world->object(i).visual, world->ObjectPose(i)});
+  const DepthView view = DepthRenderer().Render(meshes, X_WC, CameraModel{}, DepthNoise{}, 3);
+  const PlannerInput input{&view, ""};
+
+  const std::vector<GraspProposal> agnostic = SqgraspPlanner()(input);
+  ASSERT_FALSE(agnostic.empty());
+  const PhysicsOptions options = WithArm("ur5");
+  const std::vector<GraspProposal> aware = SqgraspPlanner(options.arm)(input);
+  ASSERT_FALSE(aware.empty());
+  std::vector<Eigen::Vector3d> points_W;
+  for (const Eigen::Vector3d& p : ViewCloud(view).points) {
+    if (p.allFinite()) points_W.push_back(X_WC * p);
+  }
+  const ObstaclePoints points(points_W);
+  for (const GraspProposal& proposal : aware) {
+    Eigen::Isometry3d X_WP = proposal.X_WG;
+    X_WP.translation() -= 0.05 * proposal.X_WG.linear().col(2);
+    const double angle = std::acos(std::clamp(-proposal.X_WG.linear()(2, 2), -1.0, 1.0));
+    const Eigen::Vector3d lift = angle > kPi / 3.0
+                                     ? Eigen::Vector3d(0, 0, 0.1)
+                                     : Eigen::Vector3d(-0.1 * proposal.X_WG.linear().col(2));
+    const ArmPlan plan = PlanArmAttempt(*options.arm, options.arm->home(), X_WP, proposal.X_WG,
+                                        lift, 0.08, points, ArmMotionOptions());
+    EXPECT_EQ(plan.failure, ArmPlanFailure::kNone) << ArmPlanFailureName(plan.failure);
+  }
+
+  Eigen::Isometry3d far = Translation(-1.4, 0.0, 0.0);
+  const std::shared_ptr<const SimArm> distant =
+      SimArm::Load("ur5", far, HandBoxesOf(PhysicsOptions{}));
+  EXPECT_TRUE(SqgraspPlanner(distant)(input).empty());
 }
 
 }  // namespace

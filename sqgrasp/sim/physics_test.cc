@@ -12,6 +12,7 @@
 
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/sim/object_set.h"
+#include "sqgrasp/testing/sim_poses.h"
 
 namespace sqgrasp::sim {
 namespace {
@@ -26,21 +27,8 @@ const std::vector<ObjectType>& YcbSet() {
   return set;
 }
 
-Eigen::Isometry3d Translation(double x, double y, double z) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
-
-// A top-down grasp at p_W: approach −z of W, closing along y of W.
-Eigen::Isometry3d TopDownGrasp(const Eigen::Vector3d& p_W) {
-  Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
-  X_WG.linear().col(2) = -Eigen::Vector3d::UnitZ();
-  X_WG.linear().col(1) = Eigen::Vector3d::UnitY();
-  X_WG.linear().col(0) = X_WG.linear().col(1).cross(X_WG.linear().col(2));
-  X_WG.translation() = p_W;
-  return X_WG;
-}
+using test::TopDownGrasp;
+using test::Translation;
 
 double RotationAngle(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
