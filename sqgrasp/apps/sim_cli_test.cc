@@ -108,12 +108,31 @@ TEST_F(SimCliTest, SmokeRunWithPrimitivesWritesTheResults) {
   const Json doc = Json::parse(ReadFile(dir_ / "results.json"));
   CheckResults(doc, 2);
   EXPECT_EQ(doc.at("planner"), "sqgrasp");
-  // Every view was kept as an organised PCD with its camera pose.
-  int views = 0;
+  // Every view was kept as an organised PCD with its camera pose and its
+  // exact instance labels.
+  int views = 0, labels = 0;
   for (const auto& entry : fs::directory_iterator(dir_)) {
-    views += entry.path().extension() == ".pcd";
+    const std::string name = entry.path().filename().string();
+    if (entry.path().extension() != ".pcd") continue;
+    if (name.size() > 11 && name.substr(name.size() - 11) == "_labels.pcd") {
+      ++labels;
+      EXPECT_TRUE(fs::exists(dir_ / (name.substr(0, name.size() - 11) + ".pcd"))) << name;
+    } else {
+      ++views;
+    }
   }
   EXPECT_GE(views, 1);
+  EXPECT_EQ(labels, views);
+  // sqgrasp-bench-segment scores the labelled views with the mOSD matcher.
+  const std::string bench = "cd '" + dir_.string() + "' && '" + SQGRASP_BENCH_SEGMENT +
+                            "' --views . --mode euclidean --repeats 1 -o seg.json 2>/dev/null";
+  ASSERT_EQ(std::system(bench.c_str()), 0);
+  const Json seg = Json::parse(ReadFile(dir_ / "seg.json"));
+  EXPECT_EQ(seg.at("views"), labels);
+  const Json& euclidean = seg.at("modes").at("euclidean");
+  // Primitives stand apart in packed scenes: most are found.
+  EXPECT_GT(euclidean.at("true_positives").get<int>(), 0);
+  EXPECT_EQ(euclidean.at("views").size(), static_cast<std::size_t>(labels));
   EXPECT_TRUE(fs::exists(dir_ / "success.png"));
   // The same seed gives the same rounds.
   ASSERT_EQ(

@@ -12,7 +12,9 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -136,6 +138,73 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
   return report;
 }
 
+// Rendered views with exact labels (`sqgrasp-sim --views-dir`: every
+// round_R_view_V_labels.pcd, the view's points with a label field, 0 no
+// return, 1 table, 2 + i object i). Each object is one true segment; the
+// matcher is the mOSD one's (IoU >= 0.5, true segments under 100 points not
+// scored). Prints and returns the scores per mode; nullopt without views.
+std::optional<nlohmann::json> RunViews(const std::string& dir,
+                                       const std::vector<std::string>& modes,
+                                       const SegmentationOptions& base, int repeats) {
+  std::vector<std::string> paths;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const std::string suffix = "_labels.pcd";
+    if (name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      paths.push_back(entry.path().string());
+    }
+  }
+  if (paths.empty()) return std::nullopt;
+  std::sort(paths.begin(), paths.end());
+  SegmentScoreOptions score_options;
+  score_options.min_truth_object_label = 2;
+  std::map<std::string, SegmentScore> totals;
+  std::map<std::string, std::vector<double>> times;
+  std::map<std::string, nlohmann::json> per_view;
+  for (const std::string& path : paths) {
+    const PointCloud cloud = ReadPointCloud(path);
+    if (cloud.labels.size() != cloud.points.size()) {
+      throw std::invalid_argument("'" + path +
+                                  "' has no label field; write views with "
+                                  "sqgrasp-sim --views-dir.");
+    }
+    for (const std::string& mode_name : modes) {
+      SegmentationOptions options = base;
+      options.mode = ParseSegmentationMode(mode_name);
+      Segmentation segmentation;
+      std::vector<double> run_times;
+      for (int r = 0; r < repeats; ++r) {
+        segmentation = SegmentScene(cloud.points, cloud.sensor_origin, options);
+        run_times.push_back(segmentation.time_ms);
+      }
+      const SegmentScore score =
+          ScoreSegmentation(cloud.labels, segmentation.labels, score_options);
+      totals[mode_name] += score;
+      times[mode_name].push_back(Median(run_times));
+      per_view[mode_name].push_back({{"view", std::filesystem::path(path).filename().string()},
+                                     {"true_positives", score.true_positives},
+                                     {"false_positives", score.false_positives},
+                                     {"false_negatives", score.false_negatives},
+                                     {"time_ms", times[mode_name].back()}});
+    }
+  }
+  nlohmann::json report = {{"benchmark", "segmentation of rendered views"},
+                           {"views_dir", dir},
+                           {"views", paths.size()},
+                           {"modes", nlohmann::json::object()}};
+  for (const std::string& mode_name : modes) {
+    report["modes"][mode_name] = ScoreJson(totals[mode_name]);
+    report["modes"][mode_name]["median_time_ms"] = Median(times[mode_name]);
+    report["modes"][mode_name]["views"] = per_view[mode_name];
+    std::fprintf(stderr, "rendered views (%zu) %-10s F1 %.3f (P %.3f R %.3f)  median %.1f ms\n",
+                 paths.size(), mode_name.c_str(), totals[mode_name].F1(),
+                 totals[mode_name].Precision(), totals[mode_name].Recall(),
+                 Median(times[mode_name]));
+  }
+  return report;
+}
+
 // The JSON report to stdout, or atomically to `output`.
 void WriteReport(const nlohmann::json& report, const std::string& output) {
   const std::string text = report.dump(2) + "\n";
@@ -195,6 +264,10 @@ int Run(int argc, char** argv) {
   app.add_option("--synthetic-gap", synthetic_gap_m,
                  "Largest gap between neighbouring footprints, m (0: all touching)")
       ->capture_default_str();
+  std::string views_dir;
+  app.add_option("--views", views_dir,
+                 "Instead of mOSD: the rendered views of `sqgrasp-sim --views-dir DIR` with their "
+                 "exact instance labels (every *_labels.pcd in DIR)");
   app.add_flag("--verbose", verbose,
                "Explain every missed object: which predicted segment covers it");
   app.add_option("-o,--output", output, "JSON output file (default: stdout)");
@@ -206,6 +279,21 @@ int Run(int argc, char** argv) {
     return 2;
   }
 
+  if (!views_dir.empty()) {
+    if (!std::filesystem::is_directory(views_dir)) {
+      std::cerr << "sqgrasp-bench-segment: --views '" << views_dir
+                << "' is not a directory; pass the folder of sqgrasp-sim --views-dir.\n";
+      return 2;
+    }
+    const std::optional<nlohmann::json> report = RunViews(views_dir, modes, base, repeats);
+    if (!report) {
+      std::cerr << "sqgrasp-bench-segment: no *_labels.pcd in --views '" << views_dir
+                << "'; write the views with sqgrasp-sim --views-dir.\n";
+      return 2;
+    }
+    WriteReport(*report, output);
+    return 0;
+  }
   if (synthetic_scenes > 0) {
     const nlohmann::json report = RunSynthetic(synthetic_scenes, synthetic_objects,
                                                synthetic_noise_m, synthetic_gap_m, modes, base);

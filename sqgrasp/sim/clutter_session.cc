@@ -99,6 +99,7 @@ const DepthView& ClutterSession::Observe() {
                              "_view_" + std::to_string(view_index_);
     view_pcd_path_ = stem + ".pcd";
     WriteViewPcd(*view_, view_pcd_path_);
+    WriteViewLabelsPcd(*view_, stem + "_labels.pcd");
     std::ofstream(stem + ".json") << "{\"camera_pose\": \"" << internal::PoseWords(X_WC) << "\"}\n";
   }
   return *view_;

@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <mutex>
@@ -462,35 +463,59 @@ PointCloud ViewCloud(const DepthView& view) {
   return cloud;
 }
 
-void WriteViewPcd(const DepthView& view, const std::string& path) {
-  const std::string caller = "WriteViewPcd('" + path + "')";
+namespace {
+
+// WriteViewPcd() and, with `labels`, WriteViewLabelsPcd().
+void WriteView(const DepthView& view, const std::string& path, const char* caller_name,
+               bool labels) {
+  const std::string caller = std::string(caller_name) + "('" + path + "')";
   view.camera.Validate();
   const int width = view.camera.intrinsics.width;
   const int height = view.camera.intrinsics.height;
   const std::size_t num_pixels = static_cast<std::size_t>(width) * height;
-  if (view.depth_m.size() != num_pixels) {
-    Fail(caller + ": the view holds " + std::to_string(view.depth_m.size()) + " depths for a " +
-         std::to_string(width) + "x" + std::to_string(height) +
-         " camera; pass a view made by DepthRenderer::Render().");
+  if (view.depth_m.size() != num_pixels || (labels && view.labels.size() != num_pixels)) {
+    Fail(caller + ": the view holds " + std::to_string(view.depth_m.size()) + " depths and " +
+         std::to_string(view.labels.size()) + " labels for a " + std::to_string(width) + "x" +
+         std::to_string(height) + " camera; pass a view made by DepthRenderer::Render().");
   }
   std::ostringstream header;
   header << "# .PCD v0.7 - Point Cloud Data file format\n"
-         << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+         << (labels ? "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+                    : "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n")
          << "WIDTH " << width << "\nHEIGHT " << height << "\nVIEWPOINT 0 0 0 1 0 0 0\n"
          << "POINTS " << num_pixels << "\nDATA binary\n";
   std::string bytes = header.str();
   const std::size_t offset = bytes.size();
-  bytes.resize(offset + num_pixels * 3 * sizeof(float));
+  const std::size_t stride = (labels ? 4 : 3) * sizeof(float);
+  bytes.resize(offset + num_pixels * stride);
   // PCD binary data is the host's float layout (little-endian here, as PCL's).
   char* out = bytes.data() + offset;
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       const Eigen::Vector3f p_C = view.PointAt(u, v);
       std::memcpy(out, p_C.data(), 3 * sizeof(float));
-      out += 3 * sizeof(float);
+      if (labels) {
+        const int label = view.labels[static_cast<std::size_t>(v) * width + u];
+        const std::uint32_t written = label == DepthView::kNoReturn ? 0u
+                                      : label == DepthView::kTable
+                                          ? 1u
+                                          : static_cast<std::uint32_t>(label) + 2u;
+        std::memcpy(out + 3 * sizeof(float), &written, sizeof(written));
+      }
+      out += stride;
     }
   }
-  WriteFileAtomically("WriteViewPcd()", path, bytes);
+  WriteFileAtomically(std::string(caller_name) + "()", path, bytes);
+}
+
+}  // namespace
+
+void WriteViewPcd(const DepthView& view, const std::string& path) {
+  WriteView(view, path, "WriteViewPcd", false);
+}
+
+void WriteViewLabelsPcd(const DepthView& view, const std::string& path) {
+  WriteView(view, path, "WriteViewLabelsPcd", true);
 }
 
 Eigen::Isometry3d LookAtCamera(const Eigen::Vector3d& target_W, double distance_m,

@@ -117,6 +117,13 @@ PointCloud ViewCloud(const DepthView& view);
 /// directory); std::runtime_error when writing fails. Messages name the path.
 void WriteViewPcd(const DepthView& view, const std::string& path);
 
+/// The view's exact instance labels as a PCD beside it: the same points and
+/// layout as WriteViewPcd() plus a uint32 `label` field in `sqgrasp segment
+/// --labels-out`'s convention — 0 no return, 1 the table, 2 + i the mesh
+/// `meshes_W[i]` of Render() (the simulator's remaining objects in order).
+/// Atomic, and the same errors as WriteViewPcd().
+void WriteViewLabelsPcd(const DepthView& view, const std::string& path);
+
 /// A camera on a sphere of `distance_m` around the workspace centre
 /// `target_W`, at `elevation_rad` above the table and `azimuth_rad`, looking
 /// at the centre with image "down" towards the table (GIGA's side view):

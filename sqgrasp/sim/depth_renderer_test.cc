@@ -429,6 +429,31 @@ TEST_F(WriteViewPcdTest, ReadsBackAsAnOrganisedCloudWithNansForNoReturn) {
             1);
 }
 
+TEST_F(WriteViewPcdTest, LabelsPcdHasTheViewsPointsAndItsExactLabels) {
+  const DepthRenderer renderer(0.3);
+  const TriangleMesh sphere = SphereMesh(0.06);
+  const DepthView view = RenderNoisySphere(renderer, sphere, 31);
+  const std::string path = PathOf("view_labels.pcd");
+  WriteViewLabelsPcd(view, path);
+  const PointCloud cloud = ReadPointCloud(path);
+  EXPECT_EQ(cloud.width, 640);
+  EXPECT_EQ(cloud.height, 480);
+  ASSERT_EQ(static_cast<int>(cloud.points.size()), CountReturns(view));
+  ASSERT_EQ(cloud.labels.size(), cloud.points.size());
+  int table = 0, sphere_points = 0;
+  for (std::size_t k = 0; k < cloud.points.size(); ++k) {
+    const int pixel = cloud.source_indices[k];
+    EXPECT_EQ(cloud.points[k], view.PointAt(pixel % 640, pixel / 640).cast<double>());
+    const int label = view.labels[pixel];
+    ASSERT_NE(label, DepthView::kNoReturn);
+    EXPECT_EQ(cloud.labels[k], label == DepthView::kTable ? 1u : static_cast<unsigned>(label) + 2u);
+    table += cloud.labels[k] == 1;
+    sphere_points += cloud.labels[k] == 2;
+  }
+  EXPECT_GT(table, 1000);  // the premise: both kinds are in the view
+  EXPECT_GT(sphere_points, 1000);
+}
+
 TEST_F(WriteViewPcdTest, ThrowsNamingThePath) {
   DepthView view;
   view.depth_m.assign(640 * 480, 0.0f);
