@@ -47,11 +47,18 @@ std::string LastStage(const GraspRejections& r) {
   return last;
 }
 
+// The scenes of a directory: its .pcd and .ply files, but not the label
+// clouds sqgrasp-sim --views-dir writes beside its views (*_labels.pcd, the
+// same points: they would count every view twice).
 std::vector<std::string> SceneFiles(const std::string& dir) {
+  static const std::string kLabels = "_labels.pcd";
   std::vector<std::string> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string ext = entry.path().extension().string();
-    if (entry.is_regular_file() && (ext == ".pcd" || ext == ".ply")) {
+    const std::string name = entry.path().filename().string();
+    const bool labels = name.size() > kLabels.size() &&
+                        name.compare(name.size() - kLabels.size(), kLabels.size(), kLabels) == 0;
+    if (entry.is_regular_file() && !labels && (ext == ".pcd" || ext == ".ply")) {
       files.push_back(entry.path().string());
     }
   }

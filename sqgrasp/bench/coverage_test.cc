@@ -1,5 +1,6 @@
 #include "sqgrasp/bench/coverage.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -93,6 +94,14 @@ TEST_F(CoverageTest, RefusesAMissingOrEmptyDirectory) {
   EXPECT_EQ(RunCoverage(args), 2);
   args.repeats = 0;
   EXPECT_EQ(RunCoverage(args), 2);
+  // The label clouds sqgrasp-sim --views-dir writes beside its views are not
+  // scenes: a directory of them alone holds none.
+  std::ofstream(PathOf("round_0_view_0_labels.pcd")) << "not a scene\n";
+  args.repeats = 1;
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(RunCoverage(args), 2);
+  EXPECT_THAT(testing::internal::GetCapturedStderr(),
+              testing::HasSubstr("holds no .pcd or .ply scene"));
 }
 
 TEST_F(CoverageTest, RefusesABadSetBeforeReadingAnyScene) {

@@ -155,11 +155,15 @@ def test_plan_releases_the_gil(cloud):
     spinner = threading.Thread(target=spin)
     spinner.start()
     try:
+        # Up to 10 plans: on a loaded machine (ctest -j2 on 2 cores) the
+        # spinner may not get a core during a few of them.
         during = []
-        for _ in range(3):
+        for _ in range(10):
             before = ticks[0]
             planner.plan(cloud)
             during.append(ticks[0] - before)
+            if during[-1] > 0:
+                break
     finally:
         stop.set()
         spinner.join()
