@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "sqgrasp/bench/statistics.h"
+#include "sqgrasp/bench/view_files.h"
 #include "sqgrasp/common/angles.h"
 #include "sqgrasp/common/atomic_file.h"
 #include "sqgrasp/perception/cloud_io.h"
@@ -51,14 +52,11 @@ std::string LastStage(const GraspRejections& r) {
 // clouds sqgrasp-sim --views-dir writes beside its views (*_labels.pcd, the
 // same points: they would count every view twice).
 std::vector<std::string> SceneFiles(const std::string& dir) {
-  static const std::string kLabels = "_labels.pcd";
   std::vector<std::string> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string ext = entry.path().extension().string();
-    const std::string name = entry.path().filename().string();
-    const bool labels = name.size() > kLabels.size() &&
-                        name.compare(name.size() - kLabels.size(), kLabels.size(), kLabels) == 0;
-    if (entry.is_regular_file() && !labels && (ext == ".pcd" || ext == ".ply")) {
+    if (entry.is_regular_file() && !IsViewLabelsFile(entry.path()) &&
+        (ext == ".pcd" || ext == ".ply")) {
       files.push_back(entry.path().string());
     }
   }

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "sqgrasp/bench/statistics.h"
+#include "sqgrasp/bench/view_files.h"
 #include "sqgrasp/common/atomic_file.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/segmentation.h"
@@ -138,6 +139,26 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
   return report;
 }
 
+// A segmentation of `cloud` in mode `mode_name`, run `repeats` times: the
+// last result and the median time.
+struct TimedSegmentation {
+  Segmentation segmentation;
+  double median_ms = 0.0;
+};
+TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationOptions& base,
+                                    const std::string& mode_name, int repeats) {
+  SegmentationOptions options = base;
+  options.mode = ParseSegmentationMode(mode_name);
+  TimedSegmentation timed;
+  std::vector<double> run_times;
+  for (int r = 0; r < repeats; ++r) {
+    timed.segmentation = SegmentScene(cloud.points, cloud.sensor_origin, options);
+    run_times.push_back(timed.segmentation.time_ms);
+  }
+  timed.median_ms = Median(run_times);
+  return timed;
+}
+
 // Rendered views with exact labels (`sqgrasp-sim --views-dir`: every
 // round_R_view_V_labels.pcd, the view's points with a label field, 0 no
 // return, 1 table, 2 + i object i). Each object is one true segment; the
@@ -148,12 +169,7 @@ std::optional<nlohmann::json> RunViews(const std::string& dir,
                                        const SegmentationOptions& base, int repeats) {
   std::vector<std::string> paths;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    const std::string suffix = "_labels.pcd";
-    if (name.size() > suffix.size() &&
-        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
-      paths.push_back(entry.path().string());
-    }
+    if (bench::IsViewLabelsFile(entry.path())) paths.push_back(entry.path().string());
   }
   if (paths.empty()) return std::nullopt;
   std::sort(paths.begin(), paths.end());
@@ -170,18 +186,12 @@ std::optional<nlohmann::json> RunViews(const std::string& dir,
                                   "sqgrasp-sim --views-dir.");
     }
     for (const std::string& mode_name : modes) {
-      SegmentationOptions options = base;
-      options.mode = ParseSegmentationMode(mode_name);
-      Segmentation segmentation;
-      std::vector<double> run_times;
-      for (int r = 0; r < repeats; ++r) {
-        segmentation = SegmentScene(cloud.points, cloud.sensor_origin, options);
-        run_times.push_back(segmentation.time_ms);
-      }
+      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats);
+      const Segmentation& segmentation = timed.segmentation;
       const SegmentScore score =
           ScoreSegmentation(cloud.labels, segmentation.labels, score_options);
       totals[mode_name] += score;
-      times[mode_name].push_back(Median(run_times));
+      times[mode_name].push_back(timed.median_ms);
       per_view[mode_name].push_back({{"view", std::filesystem::path(path).filename().string()},
                                      {"true_positives", score.true_positives},
                                      {"false_positives", score.false_positives},
@@ -343,13 +353,9 @@ int Run(int argc, char** argv) {
     for (const std::string& mode_name : modes) {
       SegmentationOptions options = base;
       options.mode = ParseSegmentationMode(mode_name);
-      Segmentation segmentation;
-      std::vector<double> run_times;
-      for (int r = 0; r < repeats; ++r) {
-        segmentation = SegmentScene(cloud.points, cloud.sensor_origin, options);
-        run_times.push_back(segmentation.time_ms);
-      }
-      const double time_ms = Median(run_times);
+      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats);
+      const Segmentation& segmentation = timed.segmentation;
+      const double time_ms = timed.median_ms;
       double fit_total_ms = 0.0;
       if (fit) {
         SceneOptions scene_options;

@@ -253,6 +253,9 @@ std::vector<Eigen::VectorXd> SimArm::FreeIk(const Eigen::Isometry3d& X_WG,
   return solutions;
 }
 
+// FreeIk() without sorting, de-duplicating, or collision-checking solutions
+// farther than the best so far: it runs at every step of the Cartesian
+// lines, FreeIk() once per attempt.
 std::optional<Eigen::VectorXd> SimArm::NearestIk(const Eigen::Isometry3d& X_WG,
                                                  const Eigen::VectorXd& q_ref) const {
   const Eigen::Isometry3d X_BT = X_WB_.inverse() * X_WG * X_TG_.inverse();

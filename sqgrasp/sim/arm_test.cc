@@ -177,6 +177,14 @@ TEST(ObstaclePoints, CapsuleAndBoxQueries) {
   EXPECT_FALSE(points.InBox(Translation(0.0, 0.0, 0.12), {0.01, 0.01, 0.01}, 0.009));
 }
 
+TEST(SimArm, PhysicsOptionsRefuseAHandChangedAfterTheArmWasLoaded) {
+  PhysicsOptions options = WithArm("ur5");
+  options.Validate();
+  options.max_opening_m = 0.1;
+  EXPECT_THAT([&] { options.Validate(); },
+              testing::ThrowsMessage<std::invalid_argument>(HasSubstr("load the arm again")));
+}
+
 TEST(SimArm, RejectsABaseBelowTheTableAndAnUnknownRobot) {
   const HandBoxes hand = HandBoxesOf(PhysicsOptions{});
   EXPECT_THAT([&] { SimArm::Load("ur5", Translation(-0.5, 0, -0.2), hand); },

@@ -12,6 +12,7 @@
 
 #include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/geometry/pose.h"
+#include "sqgrasp/sim/arm.h"
 #include "sqgrasp/sim/internal/mjcf.h"
 #include "sqgrasp/sim/internal/mujoco_pose.h"
 #include "sqgrasp/sim/internal/world.h"
@@ -93,6 +94,21 @@ void PhysicsOptions::Validate() const {
   }
   CheckOption(positive(hand_speed_m_s), "PhysicsOptions", "hand_speed_m_s", hand_speed_m_s,
               "it must be positive");
+  if (arm) {
+    // The arm's motion checks use the hand it was loaded with: it must be
+    // this hand.
+    const HandBoxes now = HandBoxesOf(*this);
+    const HandBoxes& mounted = arm->hand();
+    if (now.palm_half != mounted.palm_half || now.finger_depth_m != mounted.finger_depth_m ||
+        now.finger_width_m != mounted.finger_width_m ||
+        now.finger_thickness_m != mounted.finger_thickness_m ||
+        now.tcp_from_fingertip_m != mounted.tcp_from_fingertip_m ||
+        now.max_opening_m != mounted.max_opening_m) {
+      throw std::invalid_argument(
+          "PhysicsOptions: the hand's dimensions changed after the arm was loaded "
+          "(SimArm::Load, set_arm); load the arm again after setting them.");
+    }
+  }
 }
 
 SimWorld::Impl::Impl(std::vector<ObjectType> objects_in, const std::vector<Eigen::Isometry3d>& X_WO,
