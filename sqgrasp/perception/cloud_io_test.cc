@@ -741,6 +741,19 @@ TEST_F(CloudIoTest, ThrowsWhenTheFieldLayoutChangesAfterPoints) {
   EXPECT_EQ(loaded.points.size(), 2u);
 }
 
+// Fuzzer finding: PCL drops a field of COUNT 0 but shifts the SIZE list, so
+// the next field took a SIZE of 2^32 - 1 and PCL allocated 2 GiB for six
+// points.
+TEST_F(CloudIoTest, ThrowsForAFieldOfCountZero) {
+  const std::string rest =
+      "TYPE F F F U\nCOUNT 0 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  ExpectReadFails(
+      WriteText("count0_huge.pcd", "FIELDS x y z label\nSIZE 4294967295 4 4 4\n" + rest),
+      "field 1 has COUNT 0");
+  ExpectReadFails(WriteText("count0.pcd", "FIELDS x y z label\nSIZE 4 4 4 4\n" + rest),
+                  "field 1 has COUNT 0");
+}
+
 // Fuzzer finding (valgrind on the corpus): PCL leaves VIEWPOINT values
 // uninitialised when one does not parse, and the sensor origin was garbage.
 TEST_F(CloudIoTest, ThrowsForViewpointThatIsNotSevenNumbers) {

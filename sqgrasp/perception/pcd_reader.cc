@@ -218,6 +218,15 @@ void CheckDeclaredSize(const std::string& path) {
   if (header.Declares("POINTS") && header.point_step_at_points != header.point_step) {
     FailPcdHeader(path, "POINTS comes before the last of FIELDS, SIZE and COUNT");
   }
+  // PCL 1.13 drops a field whose COUNT is 0 but keeps the SIZE list as it
+  // is, so every later field takes its neighbour's SIZE: a SIZE of 2^32 - 1
+  // on the dropped field made it allocate 2 GiB for six points (a fuzzer
+  // finding). Such a file is corrupt.
+  for (std::size_t i = 0; i < header.counts.size() && i < header.num_fields; ++i) {
+    if (header.counts[i] == 0) {
+      FailPcdHeader(path, "field " + std::to_string(i + 1) + " has COUNT 0, and a COUNT must be at least 1");
+    }
+  }
   CheckDataSectionHoldsPoints(path, header, file_size);
 }
 
