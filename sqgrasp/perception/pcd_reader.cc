@@ -224,7 +224,8 @@ void CheckDeclaredSize(const std::string& path) {
   // finding). Such a file is corrupt.
   for (std::size_t i = 0; i < header.counts.size() && i < header.num_fields; ++i) {
     if (header.counts[i] == 0) {
-      FailPcdHeader(path, "field " + std::to_string(i + 1) + " has COUNT 0, and a COUNT must be at least 1");
+      FailPcdHeader(
+          path, "field " + std::to_string(i + 1) + " has COUNT 0, and a COUNT must be at least 1");
     }
   }
   CheckDataSectionHoldsPoints(path, header, file_size);
