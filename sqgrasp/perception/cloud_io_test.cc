@@ -598,6 +598,11 @@ TEST_F(CloudIoTest, ThrowsForHugeDeclaredSizesInEveryHeaderField) {
       "ply\nformat ascii 1.0\nelement vertex 3\nobj_info num_cols 2\n" + ply_xyz,
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nobj_info num_cols 1\nobj_info num_rows 1\nend_header\n",
+      // An obj_info size without a value: PCL takes it as 0 and asserts while
+      // storing the vertices (a fuzzer finding).
+      "ply\nformat ascii 1.0\nobj_info num_cols 3\nobj_info num_rows 1\nelement vertex 3\n"
+      "obj_info num_cols \n" +
+          ply_xyz,
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nelement face 4000000000\nproperty list uchar int vertex_indices\n"
       "end_header\n",

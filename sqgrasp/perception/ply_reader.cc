@@ -72,7 +72,10 @@ struct PlyHeader {
 // other obj_info lines are free text.
 void ReadObjInfo(const std::string& path, const std::vector<std::string>& tokens,
                  PlyHeader* header) {
-  if (tokens.size() < 3 || (tokens[1] != "num_cols" && tokens[1] != "num_rows")) return;
+  if (tokens.size() < 2 || (tokens[1] != "num_cols" && tokens[1] != "num_rows")) return;
+  // PCL reads a missing value as 0 and resizes the cloud to nothing, then
+  // asserts when it stores the vertices (a fuzzer finding).
+  if (tokens.size() < 3) FailPlyHeader(path, "obj_info " + tokens[1] + " has no value");
   const std::uint64_t value = ParseHeaderCount(path, "obj_info " + tokens[1], tokens[2]);
   // PCL reads it with atoi().
   if (value > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
