@@ -17,7 +17,7 @@ SOURCES = $(shell find . \( -path './build*' -o -path './.git' \) -prune -o \
 
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps build test demo bench sim-bench sim-arm-bench fuzz format format-check clean
+.PHONY: all deps build test demo bench bench-segment-cv sim-bench sim-arm-bench fuzz format format-check clean
 
 all: build
 
@@ -82,6 +82,13 @@ bench: build
 	$(BUILD_DIR)/bin/sqgrasp-bench-robot --benchmark_out=$(BUILD_DIR)/bench/robot.json \
 	  --benchmark_out_format=json
 	$(BUILD_DIR)/bin/sqgrasp-bench-fit -o $(BUILD_DIR)/bench/fit.json
+
+# Cross-validation of the segmentation's parameters on the mOSD learn scenes:
+# the ablation, leave-one-category-out and sensitivity tables of
+# docs/perception.md (about 15 minutes on 2 cores).
+bench-segment-cv: build
+	@mkdir -p $(BUILD_DIR)/bench
+	$(BUILD_DIR)/bin/sqgrasp-bench-segment --cv 5 -o $(BUILD_DIR)/bench/segment_cv.json
 
 # Fuzzes the PCD/PLY readers, the reachability map file and robot descriptions
 # in build-fuzz/ (clang-14, ASan + UBSan; scripts/fuzz.sh).

@@ -44,6 +44,7 @@ struct PlanArgs {
 PlannerOptions BuildPlannerOptions(const PlanArgs& args) {
   PlannerOptions options;
   options.scene.segmentation = BuildSegmentationOptions(args.scene);
+  options.scene.model_split = !args.scene.no_model_split;
   options.gripper = LoadGripper(args.gripper);
   if (args.top < 0) {
     throw UsageError("--top is " + std::to_string(args.top) +

@@ -78,6 +78,10 @@ void AddSceneOptions(CLI::App* command, SceneArgs* args, const std::string& mode
                    "Smaller segments are not objects (raise it for stereo cameras, whose "
                    "matching leaves floating blobs).")
       ->capture_default_str();
+  command->add_flag("--no-model-split", args->no_model_split,
+                    "Keep the segments as the segmentation gives them: no model-based split of "
+                    "a segment that two superquadrics explain far better than one "
+                    "(docs/perception.md).");
 }
 
 PointCloud ReadSceneCloud(const std::string& input, const std::string& intrinsics) {

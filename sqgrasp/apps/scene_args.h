@@ -20,10 +20,12 @@ struct SceneArgs {
   std::vector<double> crop;
   std::uint64_t seed = 0;
   int min_object_points = SegmentationOptions().min_object_points;
+  /// --no-model-split: keep the segments as the segmentation gives them.
+  bool no_model_split = false;
 };
 
 /// Registers --intrinsics, the segmentation mode (as `mode_flag`), --crop,
-/// --seed and --min-object-points.
+/// --seed, --min-object-points and --no-model-split.
 void AddSceneOptions(CLI::App* command, SceneArgs* args, const std::string& mode_flag);
 
 /// The segmentation options the arguments give (the library's defaults

@@ -11,6 +11,7 @@
 #include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/segmentation.h"
+#include "sqgrasp/pipeline/scene.h"
 
 namespace sqgrasp::cli {
 namespace {
@@ -36,7 +37,15 @@ int RunSegment(const SegmentArgs& args) {
 
   const PointCloud cloud = ReadSceneCloud(args.input, args.scene.intrinsics);
   const Stopwatch loaded;
-  const Segmentation segmentation = SegmentScene(cloud, options);
+  // The model-based split needs the fits: then the segmentation is FitScene's.
+  Segmentation segmentation;
+  if (args.scene.no_model_split) {
+    segmentation = SegmentScene(cloud, options);
+  } else {
+    SceneOptions scene;
+    scene.segmentation = options;
+    segmentation = FitScene(cloud, scene).segmentation;
+  }
   const double perception_ms = loaded.ElapsedMs();
   WarnWithoutTable("segment", segmentation, args.input);
 
@@ -79,8 +88,9 @@ int RunSegment(const SegmentArgs& args) {
         args.labels_out, args.scene.intrinsics);
   }
   EmitDocument(document, args.output);
-  std::fprintf(stderr, "sqgrasp segment: %zu objects (%s mode) in %.1f ms%s%s\n",
-               segmentation.objects.size(), ToString(options.mode).c_str(), segmentation.time_ms,
+  std::fprintf(stderr, "sqgrasp segment: %zu objects (%s mode%s) in %.1f ms%s%s\n",
+               segmentation.objects.size(), ToString(options.mode).c_str(),
+               args.scene.no_model_split ? "" : ", model-based split", perception_ms,
                args.labels_out.empty() ? "" : "; labels in ",
                args.labels_out.empty() ? "" : args.labels_out.c_str());
   return kExitSuccess;

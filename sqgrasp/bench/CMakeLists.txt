@@ -25,9 +25,10 @@ else()
   message(STATUS "sqgrasp: Google Benchmark not found; sqgrasp-bench-speed is not built")
 endif()
 
-add_executable(sqgrasp-bench-segment segmentation_benchmark.cc)
+# cross_validation.cc: `--cv K` (issue 14).
+add_executable(sqgrasp-bench-segment segmentation_benchmark.cc cross_validation.cc)
 target_link_libraries(sqgrasp-bench-segment PRIVATE sqgrasp::pipeline sqgrasp::perception
-    sqgrasp::synthetic
+    sqgrasp::synthetic TBB::tbb
     nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_options(sqgrasp-bench-segment PRIVATE ${SQGRASP_WARNINGS})
 target_compile_definitions(sqgrasp-bench-segment PRIVATE
@@ -67,6 +68,7 @@ endif()
 
 # The coverage benchmark's width rule and its document (it reads the shared scans).
 if(SQGRASP_BUILD_BENCHMARKS AND benchmark_FOUND)
-  sqgrasp_test(bench_test SOURCES coverage_test.cc coverage.cc
+  sqgrasp_test(bench_test SOURCES coverage_test.cc coverage.cc cross_validation_test.cc
+      cross_validation.cc
       DEPS sqgrasp::pipeline sqgrasp::perception sqgrasp::common nlohmann_json::nlohmann_json)
 endif()

@@ -5,8 +5,11 @@
 // are the table, ≥ 20 objects), overall and per scene category, and times
 // each segmentation (file loading excluded). Writes JSON.
 
+#include <tbb/parallel_for.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -18,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "sqgrasp/bench/cross_validation.h"
 #include "sqgrasp/bench/statistics.h"
 #include "sqgrasp/bench/view_files.h"
 #include "sqgrasp/common/atomic_file.h"
@@ -40,7 +44,13 @@ std::string Category(int index) {
   return "cylinders";
 }
 
+using bench::CategoryFolds;
+using bench::ChooseOnAll;
+using bench::CrossValidate;
+using bench::CrossValidation;
+using bench::FoldResult;
 using bench::Median;
+using bench::StratifiedFolds;
 
 nlohmann::json ScoreJson(const SegmentScore& s) {
   return {{"true_positives", s.true_positives},
@@ -139,6 +149,11 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
   return report;
 }
 
+// With --model-split the labels scored are FitScene's after the model-based
+// split (and the time is FitScene's total: segmentation, fits, split).
+bool g_model_split = false;
+SceneOptions g_split_options;  // --split-min-rms, --split-max-ratio
+
 // A segmentation of `cloud` in mode `mode_name`, run `repeats` times: the
 // last result and the median time.
 struct TimedSegmentation {
@@ -152,8 +167,17 @@ TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationO
   TimedSegmentation timed;
   std::vector<double> run_times;
   for (int r = 0; r < repeats; ++r) {
-    timed.segmentation = SegmentScene(cloud.points, cloud.sensor_origin, options);
-    run_times.push_back(timed.segmentation.time_ms);
+    if (g_model_split) {
+      SceneOptions scene = g_split_options;
+      scene.segmentation = options;
+      scene.model_split = true;
+      SceneResult fitted = FitScene(cloud, scene);
+      timed.segmentation = std::move(fitted.segmentation);
+      run_times.push_back(fitted.total_ms);
+    } else {
+      timed.segmentation = SegmentScene(cloud, options);
+      run_times.push_back(timed.segmentation.time_ms);
+    }
   }
   timed.median_ms = Median(run_times);
   return timed;
@@ -215,6 +239,266 @@ std::optional<nlohmann::json> RunViews(const std::string& dir,
   return report;
 }
 
+// A numeric parameter of SegmentationOptions that --cv chooses and the
+// sensitivity table varies.
+struct Parameter {
+  const char* name;
+  double SegmentationOptions::*member;
+  /// Factor to the unit printed (1e3: mm).
+  double display_scale;
+  const char* unit;
+};
+
+std::vector<Parameter> TouchingParameters() {
+  return {{"concavity_depth_m", &SegmentationOptions::concavity_depth_m, 1e3, "mm"},
+          {"normal_radius_m", &SegmentationOptions::normal_radius_m, 1e3, "mm"},
+          {"adjacency_m", &SegmentationOptions::adjacency_m, 1e3, "mm"},
+          {"concavity_tolerance_deg", &SegmentationOptions::concavity_tolerance_deg, 1.0, "deg"}};
+}
+
+// A loaded scene with its labels: an mOSD learn scene, or a rendered view
+// (--cv-views) with the views' label convention.
+struct LearnScene {
+  std::string name;
+  std::string category;
+  PointCloud cloud;
+  SegmentScoreOptions score;
+};
+
+// Every scene's score under `options` (scenes segmented in parallel; the
+// segmentation itself is single-threaded and deterministic).
+std::vector<SegmentScore> ScoreScenes(const std::vector<LearnScene>& scenes,
+                                      const SegmentationOptions& options) {
+  std::vector<SegmentScore> scores(scenes.size());
+  tbb::parallel_for(size_t{0}, scenes.size(), [&](size_t s) {
+    scores[s] = ScoreSegmentation(scenes[s].cloud.labels,
+                                  SegmentScene(scenes[s].cloud, options).labels, scenes[s].score);
+  });
+  return scores;
+}
+
+SegmentScore Sum(const std::vector<SegmentScore>& scores) {
+  SegmentScore total;
+  for (const SegmentScore& s : scores) total += s;
+  return total;
+}
+
+nlohmann::json ParametersJson(const SegmentationOptions& options,
+                              const std::vector<Parameter>& parameters) {
+  nlohmann::json out = {{"mode", ToString(options.mode)}};
+  for (const Parameter& p : parameters) out[p.name] = options.*p.member;
+  return out;
+}
+
+std::string ParametersText(const SegmentationOptions& options,
+                           const std::vector<Parameter>& parameters) {
+  std::string text;
+  char buffer[96];
+  for (const Parameter& p : parameters) {
+    std::snprintf(buffer, sizeof(buffer), "%s%s %.3g %s", text.empty() ? "" : ", ", p.name,
+                  options.*p.member * p.display_scale, p.unit);
+    text += buffer;
+  }
+  return text;
+}
+
+nlohmann::json CrossValidationJson(const CrossValidation& cv,
+                                   const std::vector<SegmentationOptions>& candidates,
+                                   const std::vector<Parameter>& parameters,
+                                   const std::vector<std::string>& fold_names) {
+  nlohmann::json folds = nlohmann::json::array();
+  for (size_t f = 0; f < cv.folds.size(); ++f) {
+    const FoldResult& fold = cv.folds[f];
+    nlohmann::json categories = nlohmann::json::object();
+    for (const auto& [category, score] : fold.test_by_category) {
+      categories[category] = ScoreJson(score);
+    }
+    folds.push_back({{"fold", fold_names.empty() ? std::to_string(f) : fold_names[f]},
+                     {"chosen", ParametersJson(candidates[fold.chosen], parameters)},
+                     {"train_f1", fold.train_f1},
+                     {"test", ScoreJson(fold.test)},
+                     {"test_categories", categories}});
+  }
+  return {{"pooled", ScoreJson(cv.pooled)},
+          {"mean_fold_f1", cv.mean_fold_f1},
+          {"worst_fold_f1", cv.worst_fold_f1},
+          {"worst_fold",
+           fold_names.empty() ? std::to_string(cv.worst_fold) : fold_names[cv.worst_fold]},
+          {"folds", folds}};
+}
+
+// One row of the ablation: a variant of the options (a mode, a cue on or
+// off) whose parameters are chosen by cross-validation over a grid.
+struct Variant {
+  std::string name;
+  SegmentationOptions base;
+  std::vector<Parameter> parameters;
+};
+
+// --cv K: for every variant, the grid of its parameters (each at the
+// multiples `levels` of its base value) is scored on every scene once; then
+// category-stratified K-fold and leave-one-category-out cross-validation
+// choose a grid point on the training folds and score it on the held-out
+// one. Then the sensitivity of the first variant's base: F1 with one
+// parameter at ±25 % and ±50 %.
+//
+// With `robust`, a grid point's merit is its lowest F1 over itself and its
+// grid neighbours (bench::Selection), so the choice avoids cliff edges.
+nlohmann::json RunCrossValidation(const std::vector<LearnScene>& scenes, int k,
+                                  const std::vector<Variant>& variants,
+                                  const std::vector<double>& levels, bool robust) {
+  std::vector<std::string> categories;
+  for (const LearnScene& scene : scenes) categories.push_back(scene.category);
+  const std::vector<int> k_folds = StratifiedFolds(categories, k);
+  std::vector<std::string> category_names;
+  const std::vector<int> category_folds = CategoryFolds(categories, &category_names);
+  nlohmann::json report = {{"benchmark", "segmentation cross-validation"},
+                           {"scenes", scenes.size()},
+                           {"k", k},
+                           {"grid_levels", levels},
+                           {"selection", robust ? "lowest F1 over the grid point and its "
+                                                  "neighbours (plateau)"
+                                                : "highest F1"},
+                           {"variants", nlohmann::json::array()}};
+  std::fprintf(stderr,
+               "| variant | grid | CV F1 (%d-fold, pooled) | mean fold | worst fold | "
+               "leave-one-category-out F1 | worst category | chosen on all |\n",
+               k);
+  for (const Variant& variant : variants) {
+    std::vector<SegmentationOptions> candidates;
+    std::vector<double> preference;
+    std::vector<std::vector<size_t>> grid_index;  // per candidate, its level per parameter
+    const size_t n = variant.parameters.size();
+    std::vector<size_t> index(n, 0);
+    for (;;) {
+      SegmentationOptions options = variant.base;
+      double distance = 0.0;
+      for (size_t p = 0; p < n; ++p) {
+        options.*variant.parameters[p].member *= levels[index[p]];
+        distance += std::abs(std::log(levels[index[p]]));
+      }
+      bool valid = true;
+      try {
+        options.Validate();
+      } catch (const std::invalid_argument&) {
+        valid = false;  // e.g. adjacency above the normal radius
+      }
+      if (valid) {
+        candidates.push_back(options);
+        preference.push_back(distance);
+        grid_index.push_back(index);
+      }
+      size_t p = 0;
+      while (p < n && ++index[p] == levels.size()) index[p++] = 0;
+      if (p == n) break;
+    }
+    std::vector<std::vector<SegmentScore>> table;
+    table.reserve(candidates.size());
+    for (const SegmentationOptions& candidate : candidates) {
+      table.push_back(ScoreScenes(scenes, candidate));
+    }
+    // Grid neighbours: one parameter one level away (an invalid neighbour,
+    // e.g. adjacency above the normal radius, is simply missing).
+    bench::Selection selection;
+    selection.preference = preference;
+    if (robust) {
+      selection.neighbours.resize(candidates.size());
+      for (size_t a = 0; a < candidates.size(); ++a) {
+        for (size_t b = 0; b < candidates.size(); ++b) {
+          int steps = 0;
+          bool one_apart = true;
+          for (size_t p = 0; p < n; ++p) {
+            const size_t d = grid_index[a][p] > grid_index[b][p]
+                                 ? grid_index[a][p] - grid_index[b][p]
+                                 : grid_index[b][p] - grid_index[a][p];
+            steps += static_cast<int>(d);
+            one_apart = one_apart && d <= 1;
+          }
+          if (steps == 1 && one_apart) selection.neighbours[a].push_back(static_cast<int>(b));
+        }
+      }
+    }
+    const CrossValidation cv = CrossValidate(table, k_folds, categories, selection);
+    const CrossValidation loco = CrossValidate(table, category_folds, categories, selection);
+    const int on_all = ChooseOnAll(table, selection);
+    // The base itself, scored on all scenes (not cross-validated).
+    const SegmentScore base_score = Sum(ScoreScenes(scenes, variant.base));
+    report["variants"].push_back(
+        {{"variant", variant.name},
+         {"base", ParametersJson(variant.base, variant.parameters)},
+         {"base_f1_all_scenes", base_score.F1()},
+         {"grid_points", candidates.size()},
+         {"k_fold", CrossValidationJson(cv, candidates, variant.parameters, {})},
+         {"leave_one_category_out",
+          CrossValidationJson(loco, candidates, variant.parameters, category_names)},
+         {"chosen_on_all", ParametersJson(candidates[on_all], variant.parameters)},
+         {"chosen_on_all_f1", Sum(table[on_all]).F1()}});
+    std::fprintf(stderr, "| %s | %zu | %.3f | %.3f | %.3f | %.3f | %.3f (%s) | %s |\n",
+                 variant.name.c_str(), candidates.size(), cv.pooled.F1(), cv.mean_fold_f1,
+                 cv.worst_fold_f1, loco.pooled.F1(), loco.worst_fold_f1,
+                 category_names[loco.worst_fold].c_str(),
+                 ParametersText(candidates[on_all], variant.parameters).c_str());
+    for (size_t f = 0; f < cv.folds.size(); ++f) {
+      std::fprintf(stderr, "    fold %zu: train F1 %.3f, held-out F1 %.3f, chosen %s\n", f,
+                   cv.folds[f].train_f1, cv.folds[f].test.F1(),
+                   ParametersText(candidates[cv.folds[f].chosen], variant.parameters).c_str());
+    }
+  }
+
+  // Sensitivity of the first variant's base (the defaults).
+  const Variant& defaults = variants.front();
+  const std::vector<double> factors = {0.5, 0.75, 1.25, 1.5};
+  const std::vector<SegmentScore> base_scores = ScoreScenes(scenes, defaults.base);
+  const double base_f1 = Sum(base_scores).F1();
+  auto worst_fold_f1 = [&](const std::vector<SegmentScore>& scores) {
+    double worst = 1.0;
+    for (int f = 0; f < k; ++f) {
+      SegmentScore sum;
+      for (size_t s = 0; s < scores.size(); ++s) {
+        if (k_folds[s] == f) sum += scores[s];
+      }
+      worst = std::min(worst, sum.F1());
+    }
+    return worst;
+  };
+  nlohmann::json sensitivity = nlohmann::json::array();
+  std::fprintf(stderr,
+               "\nsensitivity of the defaults (F1 on all %zu scenes %.3f, worst fold %.3f):\n"
+               "| parameter | default | x0.5 | x0.75 | x1.25 | x1.5 | on a cliff |\n",
+               scenes.size(), base_f1, worst_fold_f1(base_scores));
+  for (const Parameter& p : defaults.parameters) {
+    nlohmann::json row = {{"parameter", p.name}, {"default", defaults.base.*p.member}};
+    std::string cells;
+    bool cliff = false;
+    for (const double factor : factors) {
+      SegmentationOptions options = defaults.base;
+      options.*p.member *= factor;
+      char cell[48];
+      try {
+        options.Validate();
+      } catch (const std::invalid_argument&) {
+        row["f1_at"].push_back({{"factor", factor}, {"f1", nullptr}});
+        cells += " | invalid";
+        continue;
+      }
+      const std::vector<SegmentScore> scores = ScoreScenes(scenes, options);
+      const double f1 = Sum(scores).F1();
+      if (std::abs(factor - 1.0) <= 0.25 + 1e-9 && base_f1 - f1 > 0.03) cliff = true;
+      row["f1_at"].push_back(
+          {{"factor", factor}, {"f1", f1}, {"worst_fold_f1", worst_fold_f1(scores)}});
+      std::snprintf(cell, sizeof(cell), " | %.3f", f1);
+      cells += cell;
+    }
+    row["cliff"] = cliff;
+    sensitivity.push_back(row);
+    std::fprintf(stderr, "| %s | %.3g %s%s | %s |\n", p.name,
+                 defaults.base.*p.member * p.display_scale, p.unit, cells.c_str(),
+                 cliff ? "yes" : "no");
+  }
+  report["sensitivity"] = {{"base_f1", base_f1}, {"rows", sensitivity}};
+  return report;
+}
+
 // The JSON report to stdout, or atomically to `output`.
 void WriteReport(const nlohmann::json& report, const std::string& output) {
   const std::string text = report.dump(2) + "\n";
@@ -261,6 +545,13 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--concavity-depth", base.concavity_depth_m, "concavity_depth_m")
       ->capture_default_str();
+  app.add_option("--depth-discontinuities", base.depth_discontinuities,
+                 "depth_discontinuities (organised clouds): true or false")
+      ->capture_default_str();
+  app.add_option("--depth-noise", base.depth_noise_at_1m_m, "depth_noise_at_1m_m")
+      ->capture_default_str();
+  app.add_option("--jump-sigmas", base.depth_jump_sigmas, "depth_jump_sigmas")
+      ->capture_default_str();
   app.add_flag("--fit", fit,
                "Also time the whole `sqgrasp fit` pipeline (FitScene: segmentation, then all "
                "objects fitted in parallel) per scene");
@@ -278,6 +569,37 @@ int Run(int argc, char** argv) {
   app.add_option("--views", views_dir,
                  "Instead of mOSD: the rendered views of `sqgrasp-sim --views-dir DIR` with their "
                  "exact instance labels (every *_labels.pcd in DIR)");
+  int cv_folds = 0;
+  app.add_option("--cv", cv_folds,
+                 "Cross-validate the parameters on the learn scenes: category-stratified K folds "
+                 "and leave-one-category-out, with the ablation and sensitivity tables (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  std::vector<double> cv_levels = {0.5, 0.75, 1.0, 1.25, 1.5};
+  app.add_option("--cv-levels", cv_levels,
+                 "Multiples of each parameter's default the --cv grid takes")
+      ->capture_default_str();
+  std::vector<std::string> cv_views;
+  app.add_option("--cv-views", cv_views,
+                 "With --cv: also these folders of rendered views (sqgrasp-sim --views-dir), each "
+                 "a category of its own");
+  std::vector<std::string> cv_variants;
+  app.add_option("--cv-variants", cv_variants,
+                 "With --cv: the ablation rows besides the defaults (discontinuities, pairwise, "
+                 "euclidean; default: all)")
+      ->check(CLI::IsMember({"discontinuities", "pairwise", "euclidean"}));
+  app.add_flag("--model-split", g_model_split,
+               "Score the labels after FitScene's model-based split (and time FitScene)");
+  app.add_option("--split-min-rms", g_split_options.split_min_rms_m,
+                 "With --model-split: split_min_rms_m")
+      ->capture_default_str();
+  app.add_option("--split-max-ratio", g_split_options.split_max_rms_ratio,
+                 "With --model-split: split_max_rms_ratio")
+      ->capture_default_str();
+  bool cv_peak = false;
+  app.add_flag("--cv-peak", cv_peak,
+               "Choose the grid point of highest training F1 (default: of highest lowest F1 over "
+               "it and its grid neighbours, which avoids cliff edges)");
   app.add_flag("--verbose", verbose,
                "Explain every missed object: which predicted segment covers it");
   app.add_option("-o,--output", output, "JSON output file (default: stdout)");
@@ -322,6 +644,94 @@ int Run(int argc, char** argv) {
     return 2;
   }
 
+  if (cv_folds > 0) {
+    std::vector<LearnScene> learn;
+    for (const auto& [index, path] : scenes) {
+      PointCloud cloud = ReadPointCloud(path);
+      if (cloud.labels.size() != cloud.points.size()) {
+        std::cerr << "sqgrasp-bench-segment: '" << path << "' has no label field.\n";
+        return 2;
+      }
+      learn.push_back({"learn" + std::to_string(index), Category(index), std::move(cloud), {}});
+    }
+    for (const std::string& dir : cv_views) {
+      std::vector<std::string> paths;
+      if (std::filesystem::is_directory(dir)) {
+        for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+          if (bench::IsViewLabelsFile(entry.path())) paths.push_back(entry.path().string());
+        }
+      }
+      if (paths.empty()) {
+        std::cerr << "sqgrasp-bench-segment: --cv-views '" << dir
+                  << "' holds no *_labels.pcd; write views with sqgrasp-sim --views-dir.\n";
+        return 2;
+      }
+      std::sort(paths.begin(), paths.end());
+      const std::string category =
+          "rendered_" + std::filesystem::path(dir).lexically_normal().filename().string();
+      for (const std::string& path : paths) {
+        PointCloud cloud = ReadPointCloud(path);
+        if (cloud.labels.size() != cloud.points.size()) {
+          std::cerr << "sqgrasp-bench-segment: '" << path << "' has no label field.\n";
+          return 2;
+        }
+        SegmentScoreOptions score;
+        score.min_truth_object_label = 2;
+        learn.push_back(
+            {std::filesystem::path(path).filename().string(), category, std::move(cloud), score});
+      }
+    }
+    for (const double level : cv_levels) {
+      if (!(level > 0.0) || !std::isfinite(level)) {
+        std::cerr << "sqgrasp-bench-segment: --cv-levels " << level
+                  << " is not a positive multiple; pass factors such as 0.5 1 1.5.\n";
+        return 2;
+      }
+    }
+    if (cv_folds < 2 || static_cast<size_t>(cv_folds) > learn.size()) {
+      std::cerr << "sqgrasp-bench-segment: --cv " << cv_folds << " needs 2 to " << learn.size()
+                << " folds for the " << learn.size() << " scenes found.\n";
+      return 2;
+    }
+    std::vector<Variant> variants;
+    auto wanted = [&](const char* name) {
+      return cv_variants.empty() ||
+             std::find(cv_variants.begin(), cv_variants.end(), name) != cv_variants.end();
+    };
+    SegmentationOptions touching = base;
+    touching.mode = SegmentationMode::kTouching;
+    // The first variant is always the defaults' (the sensitivity table's).
+    variants.push_back({"touching (defaults)", touching, TouchingParameters()});
+    SegmentationOptions discontinuities = touching;
+    discontinuities.depth_discontinuities = !touching.depth_discontinuities;
+    if (wanted("discontinuities")) {
+      variants.push_back({discontinuities.depth_discontinuities
+                              ? "touching + depth discontinuities"
+                              : "touching - depth discontinuities",
+                          discontinuities, TouchingParameters()});
+    }
+    SegmentationOptions pairwise = touching;
+    pairwise.concavity_depth_m = 1.0;  // no cell is ever a seam: the pairwise criterion alone
+    std::vector<Parameter> pairwise_parameters = TouchingParameters();
+    pairwise_parameters.erase(pairwise_parameters.begin());
+    if (wanted("pairwise")) {
+      variants.push_back(
+          {"touching without concavity depth (pairwise LCCP only)", pairwise, pairwise_parameters});
+    }
+    SegmentationOptions euclidean = base;
+    euclidean.mode = SegmentationMode::kEuclidean;
+    if (wanted("euclidean")) {
+      variants.push_back(
+          {"euclidean",
+           euclidean,
+           {{"cluster_tolerance_m", &SegmentationOptions::cluster_tolerance_m, 1e3, "mm"}}});
+    }
+    nlohmann::json report = RunCrossValidation(learn, cv_folds, variants, cv_levels, !cv_peak);
+    report["data"] = data_dir;
+    WriteReport(report, output);
+    return 0;
+  }
+
   nlohmann::json report = {{"benchmark", "segmentation"},
                            {"data", data_dir},
                            {"unorganised", unorganised},
@@ -343,11 +753,18 @@ int Run(int argc, char** argv) {
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
       std::mt19937_64 rng(static_cast<std::uint64_t>(index));
       std::shuffle(order.begin(), order.end(), rng);
+      // An unorganised cloud: no pixel grid (so no grid cues), the points in
+      // the shuffled order with their labels and colours.
       PointCloud shuffled = cloud;
       for (size_t i = 0; i < order.size(); ++i) {
         shuffled.points[i] = cloud.points[order[i]];
         shuffled.labels[i] = cloud.labels[order[i]];
+        if (!cloud.rgb.empty()) shuffled.rgb[i] = cloud.rgb[order[i]];
+        shuffled.source_indices[i] = static_cast<int>(i);
       }
+      shuffled.width = static_cast<int>(order.size());
+      shuffled.height = 1;
+      shuffled.num_source_points = static_cast<int>(order.size());
       cloud = std::move(shuffled);
     }
     for (const std::string& mode_name : modes) {
@@ -360,10 +777,11 @@ int Run(int argc, char** argv) {
       if (fit) {
         SceneOptions scene_options;
         scene_options.segmentation = options;
+        scene_options.model_split = g_model_split;
         std::vector<double> totals;
         int fitted = 0;
         for (int r = 0; r < repeats; ++r) {
-          const SceneResult scene = FitScene(cloud.points, cloud.sensor_origin, scene_options);
+          const SceneResult scene = FitScene(cloud, scene_options);
           totals.push_back(scene.total_ms);
           fitted = static_cast<int>(scene.objects.size());
         }

@@ -3,6 +3,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -355,28 +358,37 @@ struct LocalShape {
   double concavity_m = 0.0;
 };
 
+// The local shape of point i (see LocalShape) from its neighbours in `grid`
+// within `radius`; a zero normal with fewer than 3 neighbours.
+LocalShape LocalShapeAt(const std::vector<Eigen::Vector3d>& points, const NeighbourGrid& grid,
+                        int i, double radius, const Eigen::Vector3d& sensor) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  int count = 0;
+  grid.ForEachWithin(points[i], radius, [&](int j) {
+    const Eigen::Vector3d d = points[j] - points[i];  // centred on i: better conditioned
+    sum += d;
+    outer += d * d.transpose();
+    ++count;
+  });
+  LocalShape shape;
+  if (count < 3) return shape;
+  const Eigen::Vector3d mean = sum / count;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(outer / count - mean * mean.transpose());
+  Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  if (normal.dot(sensor - points[i]) < 0) normal = -normal;
+  shape.normal = normal;
+  shape.concavity_m = mean.dot(normal);
+  return shape;
+}
+
 std::vector<LocalShape> EstimateLocalShape(const std::vector<Eigen::Vector3d>& points,
                                            const NeighbourGrid& grid, double radius,
                                            const Eigen::Vector3d& sensor) {
   std::vector<LocalShape> shapes(points.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
   for (size_t i = 0; i < points.size(); ++i) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    int count = 0;
-    grid.ForEachWithin(points[i], radius, [&](int j) {
-      const Eigen::Vector3d d = points[j] - points[i];  // centred on i: better conditioned
-      sum += d;
-      outer += d * d.transpose();
-      ++count;
-    });
-    if (count < 3) continue;
-    const Eigen::Vector3d mean = sum / count;
-    solver.computeDirect(outer / count - mean * mean.transpose());
-    Eigen::Vector3d normal = solver.eigenvectors().col(0);
-    if (normal.dot(sensor - points[i]) < 0) normal = -normal;
-    shapes[i].normal = normal;
-    shapes[i].concavity_m = mean.dot(normal);
+    shapes[i] = LocalShapeAt(points, grid, static_cast<int>(i), radius, sensor);
   }
   return shapes;
 }
@@ -395,9 +407,13 @@ bool ConvexOrSmooth(const Eigen::Vector3d& x_i, const Eigen::Vector3d& n_i,
 // smooth connections, then each seam cell joins the component it is nearest
 // to (breadth-first from the components), so a seam is split between the
 // two objects that meet there.
+//
+// `boundary` (empty, or one flag per point) marks further seam cells: those
+// on a depth discontinuity of the pixel grid.
 std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
                                     const Eigen::Vector3d& sensor,
-                                    const SegmentationOptions& options, int* num_components) {
+                                    const SegmentationOptions& options,
+                                    const std::vector<char>& boundary, int* num_components) {
   const int n = static_cast<int>(points.size());
   const NeighbourGrid grid(points, options.normal_radius_m);
   const std::vector<LocalShape> shapes =
@@ -405,7 +421,8 @@ std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
   const double min_cos_smooth = std::cos(options.concavity_tolerance_deg * kDegToRad);
   std::vector<char> seam(n);
   for (int i = 0; i < n; ++i) {
-    seam[i] = shapes[i].normal.isZero() || shapes[i].concavity_m > options.concavity_depth_m;
+    seam[i] = shapes[i].normal.isZero() || shapes[i].concavity_m > options.concavity_depth_m ||
+              (!boundary.empty() && boundary[i]);
   }
   DisjointSets sets(n);
   for (int i = 0; i < n; ++i) {
@@ -452,6 +469,96 @@ std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
   return component;
 }
 
+// Depth discontinuities of an organised cloud. Along each image row and
+// column, the step between neighbouring pixels p and q is tested against
+// the surface on either side: the range at q predicted from p and the pixel
+// two before it (a straight continuation of p's side), and the range at p
+// predicted from q's side. A real step misses both predictions by the step,
+// in opposite directions; a slanted or curved surface, or the staircase of a
+// quantised sensor, misses at most one. The step counts when both misses
+// exceed depth_jump_sigmas standard deviations of a miss, √3.5 · σ(r), with
+// σ(r) = depth_noise_at_1m_m · r² (the quadratic axial noise of
+// structured-light sensors, Khoshelham & Elberink 2012; Nguyen et al. 2012).
+// The voxel cells of both pixels are flagged, so the band of seams is two
+// cells wide. Empty for an unorganised cloud or with the cue off.
+std::vector<char> DepthDiscontinuityCells(const CloudView& cloud, const VoxelGrid& voxels,
+                                          const SegmentationOptions& options) {
+  std::vector<char> flagged;
+  if (!options.depth_discontinuities || !cloud.organised()) return flagged;
+  const int width = cloud.width, height = cloud.height;
+  // Range per pixel, NaN without a point.
+  std::vector<float> range(static_cast<size_t>(width) * height,
+                           std::numeric_limits<float>::quiet_NaN());
+  std::vector<int> point_at(range.size(), -1);
+  for (size_t i = 0; i < cloud.source_indices.size(); ++i) {
+    const int pixel = cloud.source_indices[i];
+    point_at[pixel] = static_cast<int>(i);
+    range[pixel] = static_cast<float>((cloud.points[i] - cloud.sensor_origin).norm());
+  }
+  flagged.assign(voxels.centroids.size(), 0);
+  const double k = options.depth_jump_sigmas * std::sqrt(3.5) * options.depth_noise_at_1m_m;
+  // Whether the pixels a, p, q, b in a line (a two before p, b two after q)
+  // show a step between p and q; +1 / -1 by the step's sign, 0 none.
+  auto step = [&](size_t a, size_t p, size_t q, size_t b) -> signed char {
+    const float ra = range[a], rp = range[p], rq = range[q], rb = range[b];
+    if (!(std::isfinite(ra) && std::isfinite(rp) && std::isfinite(rq) && std::isfinite(rb))) {
+      return 0;
+    }
+    const double miss_q = rq - (rp + 0.5 * (rp - ra));  // q against p's side
+    const double miss_p = rp - (rq + 0.5 * (rq - rb));  // p against q's side
+    const double r = 0.5 * (rp + rq);
+    const double threshold = k * r * r;
+    if (miss_q * miss_p < 0.0 && std::abs(miss_q) > threshold && std::abs(miss_p) > threshold) {
+      return miss_q > 0.0 ? 1 : -1;
+    }
+    return 0;
+  };
+  // Steps between pixel (u, v) and its right neighbour (across) and the one
+  // below (down).
+  const size_t w = static_cast<size_t>(width);
+  std::vector<signed char> across(range.size(), 0), down(range.size(), 0);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const size_t p = static_cast<size_t>(v) * w + u;
+      if (u >= 2 && u + 3 < width) across[p] = step(p - 2, p, p + 1, p + 3);
+      if (v >= 2 && v + 3 < height) down[p] = step(p - 2 * w, p, p + w, p + 3 * w);
+    }
+  }
+  // A step counts only when it continues: a boundary is a contour, so the
+  // step of the same sign recurs in the next row (for a step across) or
+  // column (for a step down), up to one pixel aside. A noise spike passes
+  // the test alone (the two misses share the pair's noise, correlation
+  // −0.86), about 0.3 % of pairs at 3 σ; two in a row by chance, about 1e-5.
+  auto flag = [&](size_t p, size_t q) {
+    const int cp = point_at[p] < 0 ? -1 : voxels.cell_of_point[point_at[p]];
+    const int cq = point_at[q] < 0 ? -1 : voxels.cell_of_point[point_at[q]];
+    if (cp < 0 || cq < 0 || cp == cq) return;
+    flagged[cp] = flagged[cq] = 1;
+  };
+  // Whether the step steps[p] at pixel (u, v) recurs in the next line of
+  // pixels on either side: rows (dv = ±1) for steps across, columns (du =
+  // ±1) for steps down, up to one pixel aside along the line.
+  auto continues = [&](const std::vector<signed char>& steps, int u, int v, bool rows) {
+    const signed char sign = steps[static_cast<size_t>(v) * w + u];
+    for (const int side : {-1, 1}) {
+      for (int along = -1; along <= 1; ++along) {
+        const int uu = rows ? u + along : u + side, vv = rows ? v + side : v + along;
+        if (vv < 0 || vv >= height || uu < 0 || uu >= width) continue;
+        if (steps[static_cast<size_t>(vv) * w + uu] == sign) return true;
+      }
+    }
+    return false;
+  };
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const size_t p = static_cast<size_t>(v) * w + u;
+      if (across[p] != 0 && continues(across, u, v, true)) flag(p, p + 1);
+      if (down[p] != 0 && continues(down, u, v, false)) flag(p, p + w);
+    }
+  }
+  return flagged;
+}
+
 // Bad input: non-finite points, or points the finest cell grid cannot
 // index (its coordinates must fit PackCell's 21 bits per axis).
 void CheckSegmentationInput(Span<const Eigen::Vector3d> points,
@@ -473,6 +580,40 @@ void CheckSegmentationInput(Span<const Eigen::Vector3d> points,
           " m grid can index; pass metres, or larger cells.");
     }
   }
+}
+
+// Planarity of a table patch: the median angle, degrees, between the local
+// surface normals of (up to 512 seeded-random) patch cells, estimated over
+// the patch's own cells within normal_radius_m, and the plane's normal. A
+// table's local normals scatter only by the sensor's noise (a few degrees);
+// a curved surface that a plane slab cuts, such as a strip of a can's side,
+// tilts its normals by tens of degrees.
+double MedianNormalTilt(const std::vector<Eigen::Vector3d>& cells, const std::vector<int>& patch,
+                        const Eigen::Vector3d& normal, const SegmentationOptions& options) {
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(patch.size());
+  for (int c : patch) points.push_back(cells[c]);
+  std::vector<int> sample(points.size());
+  std::iota(sample.begin(), sample.end(), 0);
+  constexpr size_t kSample = 512;
+  if (sample.size() > kSample) {
+    std::mt19937_64 rng(options.seed);
+    std::shuffle(sample.begin(), sample.end(), rng);
+    sample.resize(kSample);
+  }
+  const NeighbourGrid grid(points, options.normal_radius_m);
+  std::vector<double> tilts;
+  tilts.reserve(sample.size());
+  for (const int i : sample) {
+    // The orientation does not matter: the tilt is taken on |cos|.
+    const LocalShape shape =
+        LocalShapeAt(points, grid, i, options.normal_radius_m, points[i] + normal);
+    if (shape.normal.isZero()) continue;
+    tilts.push_back(std::acos(std::min(1.0, std::abs(shape.normal.dot(normal)))) / kDegToRad);
+  }
+  if (tilts.empty()) return 0.0;
+  std::nth_element(tilts.begin(), tilts.begin() + tilts.size() / 2, tilts.end());
+  return tilts[tilts.size() / 2];
 }
 
 // The table: its plane and the voxel cells of its patch.
@@ -528,6 +669,17 @@ std::optional<TablePatch> FindTablePatch(const std::vector<Eigen::Vector3d>& cel
     *why = "the plane found has fewer than 3 cells";
     return std::nullopt;
   }
+  const double tilt_deg = MedianNormalTilt(cells, patch, plane->normal(), options);
+  if (tilt_deg > options.table_max_median_tilt_deg) {
+    char text[256];
+    std::snprintf(text, sizeof(text),
+                  "the largest plane found (%zu cells) is not flat: its surface normals lie a "
+                  "median %.0f deg from the plane's (at most %.0f for a table), so it is a "
+                  "curved surface, e.g. the side of an object scanned all round",
+                  patch.size(), tilt_deg, options.table_max_median_tilt_deg);
+    *why = text;
+    return std::nullopt;
+  }
   return TablePatch{*plane, std::move(patch)};
 }
 
@@ -580,20 +732,30 @@ CellsOverTable CellsInHullPrism(const std::vector<Eigen::Vector3d>& cells,
 // min_object_points input points and a top at least object_min_top_m high,
 // in decreasing order of points; fills each object's cell centroids and
 // returns the object of every cell (−1: none).
+//
+// `discontinuity` (empty, or one flag per voxel cell): cells on a depth
+// discontinuity, seams in touching mode.
 std::vector<int> SplitObjects(const VoxelGrid& voxels, const std::vector<int>& object_cells,
                               const Plane& plane, const Eigen::Vector3d& sensor_origin,
                               const SegmentationOptions& options,
+                              const std::vector<char>& discontinuity,
                               std::vector<SceneObject>* objects) {
   const std::vector<Eigen::Vector3d>& cells = voxels.centroids;
   std::vector<Eigen::Vector3d> object_points;
   object_points.reserve(object_cells.size());
   for (int c : object_cells) object_points.push_back(cells[c]);
+  std::vector<char> boundary;
+  if (!discontinuity.empty()) {
+    boundary.reserve(object_cells.size());
+    for (int c : object_cells) boundary.push_back(discontinuity[c]);
+  }
   int num_components = 0;
   std::vector<int> component_of;
   if (options.mode == SegmentationMode::kEuclidean) {
     component_of = Components(object_points, options.cluster_tolerance_m, &num_components);
   } else {
-    component_of = TouchingComponents(object_points, sensor_origin, options, &num_components);
+    component_of =
+        TouchingComponents(object_points, sensor_origin, options, boundary, &num_components);
   }
 
   // Input-point counts decide which components are objects, and their order.
@@ -693,6 +855,10 @@ void SegmentationOptions::Validate() const {
   positive("cluster_tolerance_m", cluster_tolerance_m);
   positive("normal_radius_m", normal_radius_m);
   positive("adjacency_m", adjacency_m);
+  if (!(table_max_median_tilt_deg > 0.0 && table_max_median_tilt_deg <= 90.0))
+    fail("table_max_median_tilt_deg", table_max_median_tilt_deg, "in (0, 90]");
+  positive("depth_noise_at_1m_m", depth_noise_at_1m_m);
+  positive("depth_jump_sigmas", depth_jump_sigmas);
   if (!(concavity_depth_m >= 0.0) || !std::isfinite(concavity_depth_m))
     fail("concavity_depth_m", concavity_depth_m, ">= 0 and finite");
   if (table_ransac_iterations < 1) fail("table_ransac_iterations", table_ransac_iterations, ">= 1");
@@ -772,7 +938,8 @@ Segmentation SegmentScene(const CloudView& cloud, const SegmentationOptions& opt
 
   const CellsOverTable over_table = CellsInHullPrism(cells, hull, table_2d, plane, options);
   const std::vector<int> object_of_cell =
-      SplitObjects(voxels, over_table.object_cells, plane, sensor_origin, options, &result.objects);
+      SplitObjects(voxels, over_table.object_cells, plane, sensor_origin, options,
+                   DepthDiscontinuityCells(cloud, voxels, options), &result.objects);
   LabelPoints(points, voxels, over_table.inside, object_of_cell, plane, options, &result,
               &table.num_points);
   result.table = std::move(table);

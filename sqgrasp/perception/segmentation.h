@@ -61,6 +61,12 @@ struct SegmentationOptions {
   /// The table is the largest (by cells, i.e. area) connected patch of plane
   /// inliers at this gap.
   double table_patch_gap_m = 0.03;
+  /// The table must be flat: the median angle between its local surface
+  /// normals (over normal_radius_m) and the plane's normal at most this. A
+  /// table's normals scatter by the sensor's noise, a few degrees; a slab
+  /// through a curved surface (the side of an object scanned all round)
+  /// tilts them by tens.
+  double table_max_median_tilt_deg = 15.0;
 
   // Objects: points above the plane inside the hull prism.
   /// Points closer to the plane than this belong to the table, not an object.
@@ -88,6 +94,19 @@ struct SegmentationOptions {
   /// Touching mode: a cell lying this far behind its neighbours' mean plane
   /// (seen from the sensor) is in a valley, the seam where objects meet.
   double concavity_depth_m = 0.002;
+
+  /// Touching mode, organised clouds only: cells where the range jumps
+  /// between neighbouring pixels by more than the sensor's noise allows are
+  /// seams too (docs/perception.md, "Depth discontinuities"). Unorganised
+  /// clouds are segmented without it.
+  bool depth_discontinuities = false;
+  /// Axial depth noise of the sensor at 1 m; it grows with the square of the
+  /// range (Khoshelham & Elberink 2012: about 1.5 mm at 1 m for a Kinect;
+  /// Nguyen et al. 2012: 1.9 mm).
+  double depth_noise_at_1m_m = 0.002;
+  /// A jump is a discontinuity beyond this many standard deviations of the
+  /// difference of two independent readings (√2 σ).
+  double depth_jump_sigmas = 3.0;
 
   /// RANSAC seed: the same seed and input give the same result.
   std::uint64_t seed = 0;
@@ -142,10 +161,10 @@ struct Segmentation {
 };
 
 /// Finds the table and the objects on it (thesis ch. 2.5–2.7, 5.3.1). Works the
-/// same for organised and unorganised clouds (the grid and the colours are
-/// not used yet). The cloud's sensor origin orients the table normal and the
-/// surface normals. Labels are one per cloud point. Deterministic for given
-/// points, options and seed.
+/// same for organised and unorganised clouds unless depth_discontinuities is
+/// on (it reads the pixel grid; colours are not used). The cloud's sensor origin orients the table
+/// normal and the surface normals. Labels are one per cloud point. Deterministic for given points,
+/// options and seed.
 /// @throws std::invalid_argument for invalid options, an inconsistent cloud
 /// (CloudView::Validate()) or non-finite points.
 Segmentation SegmentScene(const CloudView& cloud, const SegmentationOptions& options = {});

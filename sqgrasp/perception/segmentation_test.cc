@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <random>
 #include <stdexcept>
@@ -228,6 +229,106 @@ TEST(SegmentScene, SixPackTouchingModeCutsWhatEuclideanKeepsWhole) {
   size_t covered = 0;
   for (const SceneObject& object : touching.objects) covered += object.point_indices.size();
   EXPECT_GT(covered, 0.9 * euclidean.objects[0].point_indices.size());
+}
+
+// A 360-degree scan of a spray can (../shared/data/scans/krylon.pcd) has no
+// table. A plane slab through the can's side catches a strip of it, which
+// RANSAC takes for the largest plane; the planarity test must refuse it
+// because the strip's surface normals turn with the can's curvature.
+TEST(SegmentScene, FindsNoTableInAScanOfACanAllRound) {
+  const std::string path = std::string(SQGRASP_SHARED_DATA_DIR) + "/scans/krylon.pcd";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+  const PointCloud cloud = ReadPointCloud(path);
+  const Segmentation segmentation = SegmentScene(cloud);
+  EXPECT_EQ(segmentation.status, SegmentationStatus::kNoTable);
+  EXPECT_NE(segmentation.message.find("not flat"), std::string::npos) << segmentation.message;
+  EXPECT_TRUE(segmentation.objects.empty());
+  // Premise: without the test, the strip is taken for a table.
+  SegmentationOptions no_test;
+  no_test.table_max_median_tilt_deg = 90.0;
+  EXPECT_EQ(SegmentScene(cloud, no_test).status, SegmentationStatus::kOk);
+}
+
+// An axis-aligned box in the world frame W (table z = 0).
+struct Box {
+  Vector3d min_W, max_W;
+};
+
+// An organised, noise-free depth view of boxes on a 0.6 m square table: a
+// 640 x 480 pinhole camera (525 px focal length, about a Kinect's) at eye_W
+// looking at target_W. Points are in the camera frame, one per pixel with a
+// hit, the pixel index as source index.
+PointCloud RenderOrganised(const std::vector<Box>& boxes, const Vector3d& eye_W,
+                           const Vector3d& target_W) {
+  const Eigen::Isometry3d X_WC = LookAtCamera(eye_W, target_W);
+  constexpr int kWidth = 640, kHeight = 480;
+  constexpr double kFocal = 525.0;
+  PointCloud cloud;
+  cloud.width = kWidth;
+  cloud.height = kHeight;
+  cloud.num_source_points = kWidth * kHeight;
+  for (int v = 0; v < kHeight; ++v) {
+    for (int u = 0; u < kWidth; ++u) {
+      const Vector3d d_C((u - 0.5 * kWidth) / kFocal, (v - 0.5 * kHeight) / kFocal, 1.0);
+      const Vector3d d_W = X_WC.linear() * d_C;
+      const Vector3d o_W = X_WC.translation();
+      double t_hit = std::numeric_limits<double>::infinity();
+      if (d_W.z() < 0.0) {  // the table
+        const double t = -o_W.z() / d_W.z();
+        const Vector3d p = o_W + t * d_W;
+        if (std::abs(p.x()) < 0.3 && std::abs(p.y()) < 0.3) t_hit = t;
+      }
+      for (const Box& box : boxes) {  // slab test
+        double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+        for (int axis = 0; axis < 3; ++axis) {
+          const double a = (box.min_W[axis] - o_W[axis]) / d_W[axis];
+          const double b = (box.max_W[axis] - o_W[axis]) / d_W[axis];
+          t0 = std::max(t0, std::min(a, b));
+          t1 = std::min(t1, std::max(a, b));
+        }
+        if (t0 <= t1 && t0 < t_hit) t_hit = t0;
+      }
+      if (!std::isfinite(t_hit)) continue;
+      cloud.points.push_back(t_hit * d_C);
+      cloud.source_indices.push_back(v * kWidth + u);
+    }
+  }
+  return cloud;
+}
+
+// Two boxes of one colour, touching back to front, the back one 4 mm lower:
+// seen from the front at 45 degrees, the front box's top edge hides the back
+// box's top just behind it, a 5.7 mm jump along the rays. Both tops face up
+// (a smooth connection) and the jump is within the adjacency radius, so the
+// geometry alone joins them; the depth discontinuity of the pixel grid cuts
+// them. An unorganised copy of the same points keeps working (without the
+// cue).
+TEST(SegmentScene, DepthDiscontinuitiesSplitBoxesBehindOneAnother) {
+  const std::vector<Box> boxes = {{Vector3d(-0.06, -0.05, 0.0), Vector3d(0.0, 0.05, 0.060)},
+                                  {Vector3d(0.0, -0.05, 0.0), Vector3d(0.06, 0.05, 0.056)}};
+  const PointCloud cloud = RenderOrganised(boxes, Vector3d(-0.45, 0.0, 0.5), Vector3d(0, 0, 0.03));
+  ASSERT_TRUE(CloudView(cloud).organised());
+  SegmentationOptions options;
+  options.depth_discontinuities = false;
+  const Segmentation without = SegmentScene(cloud, options);
+  options.depth_discontinuities = true;
+  const Segmentation with = SegmentScene(cloud, options);
+  const Segmentation unorganised = SegmentScene(cloud.points, cloud.sensor_origin, options);
+  ASSERT_TRUE(without.table && with.table && unorganised.table);
+  EXPECT_EQ(without.objects.size(), 1u);  // premise: the geometry alone merges them
+  ASSERT_EQ(with.objects.size(), 2u);
+  EXPECT_EQ(unorganised.objects.size(), 1u);  // no grid, no cue: the same as without
+  // Each segment is one box: its points lie on one side of x = 0.
+  for (const SceneObject& object : with.objects) {
+    int front = 0;
+    for (int i : object.point_indices) {
+      const Vector3d p_W =
+          LookAtCamera(Vector3d(-0.45, 0.0, 0.5), Vector3d(0, 0, 0.03)) * cloud.points[i];
+      front += p_W.x() < 0.0;
+    }
+    const double share = static_cast<double>(front) / object.point_indices.size();
+    EXPECT_TRUE(share > 0.97 || share < 0.03) << share;
+  }
 }
 
 TEST(LabelsPerFilePoint, SpreadsLabelsAndChecksIndices) {

@@ -25,6 +25,22 @@ struct SceneOptions {
   /// points, and its refinement costs about 2 µs per point.
   int max_fit_points = 1500;
 
+  /// Model-based split (issue 14; recover-and-select in the spirit of
+  /// Leonardis et al. 1997): a segment whose superquadric misses its points
+  /// by more than split_min_rms_m (RMS radial distance) is tried as two: a
+  /// 2-means cut of its points, then three rounds of fitting a model to each
+  /// part and giving every point to the model nearer to it. The segment is
+  /// split when the two models' RMS is below split_max_rms_ratio of the one
+  /// model's and each part keeps at least split_min_part_points fit points.
+  /// docs/perception.md, "Model-based split", gives the measurements.
+  bool model_split = true;
+  /// A single object's superquadric misses its points by a few millimetres
+  /// (the sensor's noise plus the shape's departure from a superquadric);
+  /// two objects under one model miss by centimetres.
+  double split_min_rms_m = 0.01;
+  double split_max_rms_ratio = 0.5;
+  int split_min_part_points = 20;
+
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
 };
@@ -47,7 +63,10 @@ struct SceneResult {
   Segmentation segmentation;
   /// One per segmented object, in the segmentation's order.
   std::vector<SceneObjectFit> objects;
-  /// Wall times, milliseconds: segmentation, all fits (parallel), both.
+  /// Segments the model-based split cut in two (each adds one object).
+  int num_splits = 0;
+  /// Wall times, milliseconds: segmentation, all fits (parallel, the
+  /// model-based split included), both.
   double perception_ms = 0.0;
   double fitting_ms = 0.0;
   double total_ms = 0.0;

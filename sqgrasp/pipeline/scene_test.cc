@@ -22,6 +22,19 @@ namespace {
 
 using Eigen::Vector3d;
 
+// A view of `objects` on the table from a camera at eye_W looking at
+// target_W: about `points` points, 1 mm depth noise, the table 15 cm around.
+SyntheticView RenderOnTable(const std::vector<Superquadric>& objects, const Vector3d& eye_W,
+                            const Vector3d& target_W, int points, std::uint64_t seed) {
+  ViewOptions view_options;
+  view_options.target_points = points;
+  view_options.depth_noise_m = 0.001;
+  view_options.include_table_points = true;
+  view_options.table_margin_m = 0.15;
+  std::mt19937_64 rng(seed);
+  return RenderView(objects, LookAtCamera(eye_W, target_W), view_options, rng);
+}
+
 TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
   const std::vector<Superquadric> objects = {
       StandingSuperquadric(-0.05, -0.20, Vector3d(0.03, 0.04, 0.05), 0.2, 0.2, 0.3),
@@ -30,14 +43,8 @@ TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
       StandingSuperquadric(0.12, -0.12, Vector3d(0.03, 0.03, 0.07), 0.5, 1.0, 0.0),
       StandingSuperquadric(0.12, 0.06, Vector3d(0.05, 0.03, 0.03), 0.3, 0.3, 1.0)};
   // Camera 0.5 m back and 0.5 m up from the scene centre, looking at it.
-  const Eigen::Isometry3d X_WC = LookAtCamera(Vector3d(-0.55, 0.0, 0.5), Vector3d(0.03, 0.0, 0.04));
-  ViewOptions view_options;
-  view_options.target_points = 20000;
-  view_options.depth_noise_m = 0.001;
-  view_options.include_table_points = true;
-  view_options.table_margin_m = 0.15;
-  std::mt19937_64 rng(11);
-  const SyntheticView view = RenderView(objects, X_WC, view_options, rng);
+  const SyntheticView view =
+      RenderOnTable(objects, Vector3d(-0.55, 0.0, 0.5), Vector3d(0.03, 0.0, 0.04), 20000, 11);
 
   const SceneResult scene = FitScene(view.points_C, Vector3d::Zero());
   ASSERT_TRUE(scene.segmentation.table.has_value());
@@ -55,6 +62,64 @@ TEST(FitScene, SegmentsAndFitsFiveSeparatedObjects) {
   }
   // Partial views of small objects: most, not all, fits are this good.
   EXPECT_GE(good, 4);
+}
+
+// Two boxes of the same height touching end to side in an L: their flat
+// tops are coplanar and meet at the contact, so no concave seam parts them
+// and the segmentation returns one segment (the documented limit of
+// same-height objects side by side). One superquadric misses that L's
+// points by about 12 mm RMS, two by about 2 mm, so the model-based split
+// cuts it into the two boxes. (Two same-height cylinders side by side are
+// not split: one superquadric fits their union to 7–8 mm, under the 10 mm
+// gate; docs/perception.md.)
+TEST(FitScene, ModelSplitSeparatesSameHeightBoxesTheSegmentationJoins) {
+  const std::vector<Superquadric> objects = {
+      StandingSuperquadric(0.0, -0.02, Vector3d(0.05, 0.015, 0.03), 0.1, 0.1),
+      StandingSuperquadric(0.035, 0.045, Vector3d(0.015, 0.05, 0.03), 0.1, 0.1)};
+  const SyntheticView view =
+      RenderOnTable(objects, Vector3d(-0.5, 0.0, 0.5), Vector3d(0, 0, 0.06), 12000, 5);
+  SceneOptions options;
+  options.model_split = false;
+  const SceneResult joined = FitScene(view.points_C, Vector3d::Zero(), options);
+  ASSERT_EQ(joined.objects.size(), 1u);  // premise: the segmentation joins them
+  EXPECT_EQ(joined.num_splits, 0);
+  options.model_split = true;
+  const SceneResult split = FitScene(view.points_C, Vector3d::Zero(), options);
+  EXPECT_EQ(split.num_splits, 1);
+  ASSERT_EQ(split.objects.size(), 2u);
+  ASSERT_EQ(split.segmentation.objects.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    const SceneObjectFit& fit = split.objects[k];
+    EXPECT_TRUE(fit.fitted);
+    EXPECT_EQ(fit.label, kFirstObjectLabel + k);
+    EXPECT_EQ(fit.num_points, static_cast<int>(split.segmentation.objects[k].point_indices.size()));
+  }
+  // Sorted by decreasing size, and the labels follow the objects.
+  EXPECT_GE(split.objects[0].num_points, split.objects[1].num_points);
+  for (size_t k = 0; k < 2; ++k) {
+    for (const int i : split.segmentation.objects[k].point_indices) {
+      ASSERT_EQ(split.segmentation.labels[i], kFirstObjectLabel + k);
+    }
+  }
+  // Each segment is one cylinder (point IoU with its best-matching truth),
+  // and each model is close to that cylinder.
+  for (size_t k = 0; k < 2; ++k) {
+    const std::vector<int>& indices = split.segmentation.objects[k].point_indices;
+    double best_iou = 0.0, best_volume_iou = 0.0;
+    for (int truth = 0; truth < 2; ++truth) {
+      int shared = 0, truth_size = 0;
+      for (const int i : indices) shared += view.labels[i] == truth;
+      for (const int label : view.labels) truth_size += label == truth;
+      const double iou =
+          static_cast<double>(shared) / (truth_size + static_cast<int>(indices.size()) - shared);
+      if (iou > best_iou) {
+        best_iou = iou;
+        best_volume_iou = VolumetricIoU(view.objects_C[truth], split.objects[k].fit.superquadric);
+      }
+    }
+    EXPECT_GT(best_iou, 0.85) << k;
+    EXPECT_GT(best_volume_iou, 0.5) << k;  // partial views of 3 cm thick boxes
+  }
 }
 
 // A 640x480 millimetre depth PNG of three objects on a table, ray cast per

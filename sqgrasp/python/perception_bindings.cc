@@ -375,6 +375,7 @@ void BindPerception(py::module_& m) {
       .def_readwrite("table_up_hint", &SegmentationOptions::table_up_hint)
       .def_readwrite("table_max_up_angle_deg", &SegmentationOptions::table_max_up_angle_deg)
       .def_readwrite("table_patch_gap_m", &SegmentationOptions::table_patch_gap_m)
+      .def_readwrite("table_max_median_tilt_deg", &SegmentationOptions::table_max_median_tilt_deg)
       .def_readwrite("object_min_height_m", &SegmentationOptions::object_min_height_m)
       .def_readwrite("object_min_top_m", &SegmentationOptions::object_min_top_m)
       .def_readwrite("object_max_height_m", &SegmentationOptions::object_max_height_m)
@@ -384,6 +385,9 @@ void BindPerception(py::module_& m) {
       .def_readwrite("adjacency_m", &SegmentationOptions::adjacency_m)
       .def_readwrite("concavity_tolerance_deg", &SegmentationOptions::concavity_tolerance_deg)
       .def_readwrite("concavity_depth_m", &SegmentationOptions::concavity_depth_m)
+      .def_readwrite("depth_discontinuities", &SegmentationOptions::depth_discontinuities)
+      .def_readwrite("depth_noise_at_1m_m", &SegmentationOptions::depth_noise_at_1m_m)
+      .def_readwrite("depth_jump_sigmas", &SegmentationOptions::depth_jump_sigmas)
       .def_readwrite("seed", &SegmentationOptions::seed)
       .def("validate", &SegmentationOptions::Validate,
            "Raises ValueError naming the first bad field.");

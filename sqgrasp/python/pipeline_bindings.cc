@@ -114,13 +114,18 @@ void BindPipeline(py::module_& m) {
   py::class_<SceneOptions> scene_options(
       m, "SceneOptions",
       "Options of the scene pipeline: segmentation (SegmentationOptions), fit (FitOptions), "
-      "num_threads (0: all cores), min_cells_for_fit, max_fit_points.");
+      "num_threads (0: all cores), min_cells_for_fit, max_fit_points, and the model-based split "
+      "(model_split, split_min_rms_m, split_max_rms_ratio, split_min_part_points).");
   DefOptionsInit<SceneOptions>(scene_options, "SceneOptions");
   scene_options.def_readwrite("segmentation", &SceneOptions::segmentation)
       .def_readwrite("fit", &SceneOptions::fit)
       .def_readwrite("num_threads", &SceneOptions::num_threads)
       .def_readwrite("min_cells_for_fit", &SceneOptions::min_cells_for_fit)
       .def_readwrite("max_fit_points", &SceneOptions::max_fit_points)
+      .def_readwrite("model_split", &SceneOptions::model_split)
+      .def_readwrite("split_min_rms_m", &SceneOptions::split_min_rms_m)
+      .def_readwrite("split_max_rms_ratio", &SceneOptions::split_max_rms_ratio)
+      .def_readwrite("split_min_part_points", &SceneOptions::split_min_part_points)
       .def("validate", &SceneOptions::Validate);
 
   py::class_<GraspOptions> grasp_options(
@@ -329,6 +334,7 @@ void BindPipeline(py::module_& m) {
                           "fit_scene()'s result: the segmentation and one fit per object.")
       .def_readonly("segmentation", &SceneResult::segmentation)
       .def_readonly("objects", &SceneResult::objects)
+      .def_readonly("num_splits", &SceneResult::num_splits)
       .def_readonly("perception_ms", &SceneResult::perception_ms)
       .def_readonly("fitting_ms", &SceneResult::fitting_ms)
       .def_readonly("total_ms", &SceneResult::total_ms)

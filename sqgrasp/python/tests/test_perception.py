@@ -163,6 +163,32 @@ def test_segment_options_keywords_and_validation(learn0):
     assert options.mode == "euclidean" and options.voxel_size_m == 0.005  # unchanged
 
 
+def test_segment_table_planarity_and_depth_discontinuities(shared_data):
+    # A 360-degree scan of a can has no table: the strip a plane slab cuts
+    # from its side is curved, and the planarity test refuses it.
+    krylon = sqgrasp.read_point_cloud(str(shared_data / "scans" / "krylon.pcd"))
+    seg = sqgrasp.segment(krylon)
+    assert not seg.ok and "not flat" in seg.message and len(seg.objects) == 0
+    assert sqgrasp.segment(krylon, table_max_median_tilt_deg=90.0).ok
+    with pytest.raises(ValueError, match="table_max_median_tilt_deg"):
+        sqgrasp.segment(krylon, table_max_median_tilt_deg=0.0)
+    # The depth-discontinuity cue is an option (off by default) that acts on
+    # organised clouds only: on learn2 it changes the labels of the organised
+    # cloud (a few hundred points) but not of the same points unorganised.
+    learn2 = sqgrasp.read_point_cloud(str(shared_data / "mosd" / "learn" / "learn2.pcd"))
+    assert not sqgrasp.SegmentationOptions().depth_discontinuities
+    on = sqgrasp.segment(learn2, depth_discontinuities=True)
+    off = sqgrasp.segment(learn2)
+    assert on.ok and off.ok
+    assert not np.array_equal(np.asarray(on.labels), np.asarray(off.labels))
+    points = np.asarray(learn2.points)
+    unorganised_on = sqgrasp.segment(points, depth_discontinuities=True)
+    unorganised_off = sqgrasp.segment(points)
+    assert np.array_equal(np.asarray(unorganised_on.labels), np.asarray(unorganised_off.labels))
+    with pytest.raises(ValueError, match="depth_jump_sigmas"):
+        sqgrasp.segment(learn2, depth_jump_sigmas=-1.0)
+
+
 def test_options_refuse_read_only_fields_as_unknown():
     with pytest.raises(TypeError, match="no option 'poses_per_sphere'") as error:
         sqgrasp.ReachMapOptions(poses_per_sphere=10)
