@@ -149,26 +149,24 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
   return report;
 }
 
-// With --model-split the labels scored are FitScene's after the model-based
-// split (and the time is FitScene's total: segmentation, fits, split).
-bool g_model_split = false;
-SceneOptions g_split_options;  // --split-min-rms, --split-max-ratio
-
 // A segmentation of `cloud` in mode `mode_name`, run `repeats` times: the
-// last result and the median time.
+// last result and the median time. With `split` (--model-split) the labels
+// are FitScene's after the model-based split with those options, and the
+// time is FitScene's total (segmentation, fits, split).
 struct TimedSegmentation {
   Segmentation segmentation;
   double median_ms = 0.0;
 };
 TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationOptions& base,
-                                    const std::string& mode_name, int repeats) {
+                                    const std::string& mode_name, int repeats,
+                                    const std::optional<SceneOptions>& split) {
   SegmentationOptions options = base;
   options.mode = ParseSegmentationMode(mode_name);
   TimedSegmentation timed;
   std::vector<double> run_times;
   for (int r = 0; r < repeats; ++r) {
-    if (g_model_split) {
-      SceneOptions scene = g_split_options;
+    if (split) {
+      SceneOptions scene = *split;
       scene.segmentation = options;
       scene.model_split = true;
       SceneResult fitted = FitScene(cloud, scene);
@@ -190,7 +188,8 @@ TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationO
 // scored). Prints and returns the scores per mode; nullopt without views.
 std::optional<nlohmann::json> RunViews(const std::string& dir,
                                        const std::vector<std::string>& modes,
-                                       const SegmentationOptions& base, int repeats) {
+                                       const SegmentationOptions& base, int repeats,
+                                       const std::optional<SceneOptions>& split) {
   std::vector<std::string> paths;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (bench::IsViewLabelsFile(entry.path())) paths.push_back(entry.path().string());
@@ -210,7 +209,7 @@ std::optional<nlohmann::json> RunViews(const std::string& dir,
                                   "sqgrasp-sim --views-dir.");
     }
     for (const std::string& mode_name : modes) {
-      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats);
+      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, split);
       const Segmentation& segmentation = timed.segmentation;
       const SegmentScore score =
           ScoreSegmentation(cloud.labels, segmentation.labels, score_options);
@@ -566,15 +565,18 @@ int Run(int argc, char** argv) {
                  "Largest gap between neighbouring footprints, m (0: all touching)")
       ->capture_default_str();
   std::string views_dir;
-  app.add_option("--views", views_dir,
-                 "Instead of mOSD: the rendered views of `sqgrasp-sim --views-dir DIR` with their "
-                 "exact instance labels (every *_labels.pcd in DIR)");
+  CLI::Option* views_option = app.add_option(
+      "--views", views_dir,
+      "Instead of mOSD: the rendered views of `sqgrasp-sim --views-dir DIR` with their "
+      "exact instance labels (every *_labels.pcd in DIR)");
   int cv_folds = 0;
-  app.add_option("--cv", cv_folds,
-                 "Cross-validate the parameters on the learn scenes: category-stratified K folds "
-                 "and leave-one-category-out, with the ablation and sensitivity tables (0: off)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  CLI::Option* cv_option =
+      app.add_option(
+             "--cv", cv_folds,
+             "Cross-validate the parameters on the learn scenes: category-stratified K folds "
+             "and leave-one-category-out, with the ablation and sensitivity tables (0: off)")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
   std::vector<double> cv_levels = {0.5, 0.75, 1.0, 1.25, 1.5};
   app.add_option("--cv-levels", cv_levels,
                  "Multiples of each parameter's default the --cv grid takes")
@@ -588,14 +590,22 @@ int Run(int argc, char** argv) {
                  "With --cv: the ablation rows besides the defaults (discontinuities, pairwise, "
                  "euclidean; default: all)")
       ->check(CLI::IsMember({"discontinuities", "pairwise", "euclidean"}));
-  app.add_flag("--model-split", g_model_split,
-               "Score the labels after FitScene's model-based split (and time FitScene)");
-  app.add_option("--split-min-rms", g_split_options.split_min_rms_m,
+  bool model_split = false;
+  SceneOptions split_options;
+  CLI::Option* split_option = app.add_flag(
+      "--model-split", model_split,
+      "Score the labels after FitScene's model-based split (and time FitScene); not with --cv "
+      "or --synthetic");
+  split_option->excludes(cv_option);
+  app.add_option("--split-min-rms", split_options.split_min_rms_m,
                  "With --model-split: split_min_rms_m")
+      ->needs(split_option)
       ->capture_default_str();
-  app.add_option("--split-max-ratio", g_split_options.split_max_rms_ratio,
+  app.add_option("--split-max-ratio", split_options.split_max_rms_ratio,
                  "With --model-split: split_max_rms_ratio")
+      ->needs(split_option)
       ->capture_default_str();
+  cv_option->excludes(views_option);
   bool cv_peak = false;
   app.add_flag("--cv-peak", cv_peak,
                "Choose the grid point of highest training F1 (default: of highest lowest F1 over "
@@ -604,6 +614,17 @@ int Run(int argc, char** argv) {
                "Explain every missed object: which predicted segment covers it");
   app.add_option("-o,--output", output, "JSON output file (default: stdout)");
   CLI11_PARSE(app, argc, argv);
+  if (synthetic_scenes > 0 && (model_split || cv_folds > 0 || !views_dir.empty())) {
+    std::cerr << "sqgrasp-bench-segment: --synthetic runs on its own; drop --model-split, --cv "
+                 "and --views.\n";
+    return 2;
+  }
+  std::optional<SceneOptions> split;
+  if (model_split) {
+    split = split_options;
+    split->model_split = true;
+    split->Validate();  // a bad --split-* value is named before any scene is read
+  }
   if (const std::filesystem::path out(output); !output.empty() && out.has_parent_path() &&
                                                !std::filesystem::is_directory(out.parent_path())) {
     std::cerr << "sqgrasp-bench-segment: the directory of -o '" << output
@@ -617,7 +638,7 @@ int Run(int argc, char** argv) {
                 << "' is not a directory; pass the folder of sqgrasp-sim --views-dir.\n";
       return 2;
     }
-    const std::optional<nlohmann::json> report = RunViews(views_dir, modes, base, repeats);
+    const std::optional<nlohmann::json> report = RunViews(views_dir, modes, base, repeats, split);
     if (!report) {
       std::cerr << "sqgrasp-bench-segment: no *_labels.pcd in --views '" << views_dir
                 << "'; write the views with sqgrasp-sim --views-dir.\n";
@@ -770,14 +791,15 @@ int Run(int argc, char** argv) {
     for (const std::string& mode_name : modes) {
       SegmentationOptions options = base;
       options.mode = ParseSegmentationMode(mode_name);
-      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats);
+      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, split);
       const Segmentation& segmentation = timed.segmentation;
       const double time_ms = timed.median_ms;
       double fit_total_ms = 0.0;
       if (fit) {
-        SceneOptions scene_options;
+        // With --model-split, the split's options; otherwise none.
+        SceneOptions scene_options = split.value_or(SceneOptions{});
+        scene_options.model_split = split.has_value();
         scene_options.segmentation = options;
-        scene_options.model_split = g_model_split;
         std::vector<double> totals;
         int fitted = 0;
         for (int r = 0; r < repeats; ++r) {

@@ -146,16 +146,18 @@ std::optional<SplitModels> TrySplit(const std::vector<Eigen::Vector3d>& points, 
 }
 
 // Applies SceneOptions::model_split to a fitted scene: splits the segments
-// it explains better as two, then restores the order by decreasing point
+// it explains better as two (`fit_points_of[k]`: the points object k was
+// fitted on), then restores the order by decreasing point
 // count and the labels. Returns the number of segments split.
-int SplitByModels(Span<const Eigen::Vector3d> points, const FitOptions& fit_options,
-                  const SceneOptions& options, SceneResult* result) {
+int SplitByModels(Span<const Eigen::Vector3d> points,
+                  const std::vector<std::vector<Eigen::Vector3d>>& fit_points_of,
+                  const FitOptions& fit_options, const SceneOptions& options, SceneResult* result) {
   std::vector<SceneObject>& objects = result->segmentation.objects;
   const size_t count = objects.size();
   std::vector<std::optional<SplitModels>> splits(count);
   ParallelForEach(count, options.num_threads, [&](size_t k) {
     if (!result->objects[k].fitted) return;
-    const std::vector<Eigen::Vector3d> fit_points = FitPointsOf(objects[k], points, options);
+    const std::vector<Eigen::Vector3d>& fit_points = fit_points_of[k];
     const double rms_one = RmsRadial(result->objects[k].fit.superquadric, fit_points);
     if (!(rms_one > options.split_min_rms_m)) return;
     splits[k] = TrySplit(fit_points, rms_one, fit_options, options);
@@ -233,12 +235,15 @@ SceneResult FitScene(const CloudView& cloud, const SceneOptions& options) {
   fit_options.sensor_origin = sensor_origin;
   if (result.segmentation.table) fit_options.table = result.segmentation.table->plane;
 
+  // Kept for the model-based split, which tests each model on them.
+  std::vector<std::vector<Eigen::Vector3d>> fit_points_of(objects.size());
   auto fit_one = [&](size_t k) {
     const SceneObject& object = objects[k];
     SceneObjectFit& out = result.objects[k];
     out.label = kFirstObjectLabel + static_cast<std::uint32_t>(k);
     out.num_points = static_cast<int>(object.point_indices.size());
-    const std::vector<Eigen::Vector3d> fit_points = FitPointsOf(object, points, options);
+    fit_points_of[k] = FitPointsOf(object, points, options);
+    const std::vector<Eigen::Vector3d>& fit_points = fit_points_of[k];
     try {
       out.fit = FitSuperquadric(fit_points, fit_options);
       out.fitted = out.fit.summary.termination != FitTermination::kFailed;
@@ -249,7 +254,7 @@ SceneResult FitScene(const CloudView& cloud, const SceneOptions& options) {
   };
   ParallelForEach(objects.size(), options.num_threads, fit_one);
   if (options.model_split) {
-    result.num_splits = SplitByModels(points, fit_options, options, &result);
+    result.num_splits = SplitByModels(points, fit_points_of, fit_options, options, &result);
   }
   const Stopwatch::Clock::time_point fitted = Stopwatch::Clock::now();
   result.perception_ms = Stopwatch::MillisecondsBetween(stopwatch.start(), segmented);

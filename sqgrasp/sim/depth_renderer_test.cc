@@ -397,17 +397,25 @@ TEST(LookAtCamera, ThrowsForBadInput) {
               ThrowsMessage<std::invalid_argument>(HasSubstr("azimuth_rad")));
 }
 
-class WriteViewPcdTest : public test::ScratchDirTest {};
+class WriteViewPcdTest : public test::ScratchDirTest {
+ protected:
+  // A noisy 640 x 480 view of a sphere on the table, written by `write` to
+  // `name` in the scratch folder and read back (as an organised cloud).
+  template <typename Write>
+  std::pair<DepthView, PointCloud> WriteAndRead(Write&& write, const std::string& name) {
+    const DepthRenderer renderer(0.3);
+    const TriangleMesh sphere = SphereMesh(0.06);
+    DepthView view = RenderNoisySphere(renderer, sphere, 31);
+    write(view, PathOf(name));
+    PointCloud cloud = ReadPointCloud(PathOf(name));
+    EXPECT_EQ(cloud.width, 640);
+    EXPECT_EQ(cloud.height, 480);
+    return {std::move(view), std::move(cloud)};
+  }
+};
 
 TEST_F(WriteViewPcdTest, ReadsBackAsAnOrganisedCloudWithNansForNoReturn) {
-  const DepthRenderer renderer(0.3);
-  const TriangleMesh sphere = SphereMesh(0.06);
-  const DepthView view = RenderNoisySphere(renderer, sphere, 31);
-  const std::string path = PathOf("view.pcd");
-  WriteViewPcd(view, path);
-  const PointCloud cloud = ReadPointCloud(path);
-  EXPECT_EQ(cloud.width, 640);
-  EXPECT_EQ(cloud.height, 480);
+  const auto [view, cloud] = WriteAndRead(WriteViewPcd, "view.pcd");
   EXPECT_EQ(cloud.num_source_points, 640 * 480);
   EXPECT_EQ(cloud.sensor_origin, Eigen::Vector3d::Zero());
   const int returns = CountReturns(view);
@@ -430,14 +438,7 @@ TEST_F(WriteViewPcdTest, ReadsBackAsAnOrganisedCloudWithNansForNoReturn) {
 }
 
 TEST_F(WriteViewPcdTest, LabelsPcdHasTheViewsPointsAndItsExactLabels) {
-  const DepthRenderer renderer(0.3);
-  const TriangleMesh sphere = SphereMesh(0.06);
-  const DepthView view = RenderNoisySphere(renderer, sphere, 31);
-  const std::string path = PathOf("view_labels.pcd");
-  WriteViewLabelsPcd(view, path);
-  const PointCloud cloud = ReadPointCloud(path);
-  EXPECT_EQ(cloud.width, 640);
-  EXPECT_EQ(cloud.height, 480);
+  const auto [view, cloud] = WriteAndRead(WriteViewLabelsPcd, "view_labels.pcd");
   ASSERT_EQ(static_cast<int>(cloud.points.size()), CountReturns(view));
   ASSERT_EQ(cloud.labels.size(), cloud.points.size());
   int table = 0, sphere_points = 0;
