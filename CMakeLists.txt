@@ -142,6 +142,9 @@ if(BUILD_TESTING)
                 --root ${PROJECT_SOURCE_DIR})
     add_test(NAME layering_self_test
         COMMAND ${SQGRASP_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
+    # The fold arithmetic of the model-based options' cross-validation.
+    add_test(NAME cv_scene_option_self_test
+        COMMAND ${SQGRASP_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/cv_scene_option.py --self-test)
   else()
     message(STATUS "sqgrasp: /usr/bin/python3 not found; the layering check is not run "
             "(scripts/install-deps.sh installs python3)")

@@ -116,6 +116,7 @@ int RunFitScene(const FitArgs& args) {
   SceneOptions options;
   options.segmentation = BuildSegmentationOptions(args.scene);
   options.model_split = !args.scene.no_model_split;
+  options.model_merge = !args.scene.no_model_merge;
   options.fit = BuildFitOptions(args);
   if (!args.output.empty()) CheckOutputPath(args.output);
 

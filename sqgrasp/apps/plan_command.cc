@@ -45,6 +45,7 @@ PlannerOptions BuildPlannerOptions(const PlanArgs& args) {
   PlannerOptions options;
   options.scene.segmentation = BuildSegmentationOptions(args.scene);
   options.scene.model_split = !args.scene.no_model_split;
+  options.scene.model_merge = !args.scene.no_model_merge;
   options.gripper = LoadGripper(args.gripper);
   if (args.top < 0) {
     throw UsageError("--top is " + std::to_string(args.top) +

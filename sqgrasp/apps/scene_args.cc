@@ -82,6 +82,9 @@ void AddSceneOptions(CLI::App* command, SceneArgs* args, const std::string& mode
                     "Keep the segments as the segmentation gives them: no model-based split of "
                     "a segment that two superquadrics explain far better than one "
                     "(docs/perception.md).");
+  command->add_flag("--no-model-merge", args->no_model_merge,
+                    "No model-based merge of a segment that a neighbour's superquadric already "
+                    "explains (the inside of a cup cut off at its seams; docs/perception.md).");
 }
 
 PointCloud ReadSceneCloud(const std::string& input, const std::string& intrinsics) {

@@ -22,10 +22,12 @@ struct SceneArgs {
   int min_object_points = SegmentationOptions().min_object_points;
   /// --no-model-split: keep the segments as the segmentation gives them.
   bool no_model_split = false;
+  /// --no-model-merge: no model-based merge of segments one model explains.
+  bool no_model_merge = false;
 };
 
 /// Registers --intrinsics, the segmentation mode (as `mode_flag`), --crop,
-/// --seed, --min-object-points and --no-model-split.
+/// --seed, --min-object-points, --no-model-split and --no-model-merge.
 void AddSceneOptions(CLI::App* command, SceneArgs* args, const std::string& mode_flag);
 
 /// The segmentation options the arguments give (the library's defaults

@@ -37,13 +37,17 @@ int RunSegment(const SegmentArgs& args) {
 
   const PointCloud cloud = ReadSceneCloud(args.input, args.scene.intrinsics);
   const Stopwatch loaded;
-  // The model-based split needs the fits: then the segmentation is FitScene's.
+  // The model-based split and merge need the fits: then the segmentation is
+  // FitScene's.
   Segmentation segmentation;
-  if (args.scene.no_model_split) {
+  const bool model_based = !args.scene.no_model_split || !args.scene.no_model_merge;
+  if (!model_based) {
     segmentation = SegmentScene(cloud, options);
   } else {
     SceneOptions scene;
     scene.segmentation = options;
+    scene.model_split = !args.scene.no_model_split;
+    scene.model_merge = !args.scene.no_model_merge;
     segmentation = FitScene(cloud, scene).segmentation;
   }
   const double perception_ms = loaded.ElapsedMs();
@@ -90,8 +94,12 @@ int RunSegment(const SegmentArgs& args) {
   EmitDocument(document, args.output);
   std::fprintf(stderr, "sqgrasp segment: %zu objects (%s mode%s) in %.1f ms%s%s\n",
                segmentation.objects.size(), ToString(options.mode).c_str(),
-               args.scene.no_model_split ? "" : ", model-based split", perception_ms,
-               args.labels_out.empty() ? "" : "; labels in ",
+               !args.scene.no_model_split && !args.scene.no_model_merge
+                   ? ", model-based split and merge"
+               : !args.scene.no_model_split ? ", model-based split"
+               : !args.scene.no_model_merge ? ", model-based merge"
+                                            : "",
+               perception_ms, args.labels_out.empty() ? "" : "; labels in ",
                args.labels_out.empty() ? "" : args.labels_out.c_str());
   return kExitSuccess;
 }

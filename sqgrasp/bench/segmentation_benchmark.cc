@@ -150,25 +150,24 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
 }
 
 // A segmentation of `cloud` in mode `mode_name`, run `repeats` times: the
-// last result and the median time. With `split` (--model-split) the labels
-// are FitScene's after the model-based split with those options, and the
-// time is FitScene's total (segmentation, fits, split).
+// last result and the median time. With `models` (--model-based) the labels
+// are FitScene's after its model-based split and merge with those options,
+// and the time is FitScene's total (segmentation, fits, split, merge).
 struct TimedSegmentation {
   Segmentation segmentation;
   double median_ms = 0.0;
 };
 TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationOptions& base,
                                     const std::string& mode_name, int repeats,
-                                    const std::optional<SceneOptions>& split) {
+                                    const std::optional<SceneOptions>& models) {
   SegmentationOptions options = base;
   options.mode = ParseSegmentationMode(mode_name);
   TimedSegmentation timed;
   std::vector<double> run_times;
   for (int r = 0; r < repeats; ++r) {
-    if (split) {
-      SceneOptions scene = *split;
+    if (models) {
+      SceneOptions scene = *models;
       scene.segmentation = options;
-      scene.model_split = true;
       SceneResult fitted = FitScene(cloud, scene);
       timed.segmentation = std::move(fitted.segmentation);
       run_times.push_back(fitted.total_ms);
@@ -189,7 +188,7 @@ TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationO
 std::optional<nlohmann::json> RunViews(const std::string& dir,
                                        const std::vector<std::string>& modes,
                                        const SegmentationOptions& base, int repeats,
-                                       const std::optional<SceneOptions>& split) {
+                                       const std::optional<SceneOptions>& models) {
   std::vector<std::string> paths;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (bench::IsViewLabelsFile(entry.path())) paths.push_back(entry.path().string());
@@ -209,7 +208,7 @@ std::optional<nlohmann::json> RunViews(const std::string& dir,
                                   "sqgrasp-sim --views-dir.");
     }
     for (const std::string& mode_name : modes) {
-      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, split);
+      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, models);
       const Segmentation& segmentation = timed.segmentation;
       const SegmentScore score =
           ScoreSegmentation(cloud.labels, segmentation.labels, score_options);
@@ -551,6 +550,12 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--jump-sigmas", base.depth_jump_sigmas, "depth_jump_sigmas")
       ->capture_default_str();
+  app.add_option("--colour-seams", base.colour_seams,
+                 "colour_seams (clouds with colour): true or false")
+      ->capture_default_str();
+  app.add_option("--colour-max-chroma", base.colour_max_chroma_distance,
+                 "colour_max_chroma_distance (CIELAB a*b* units)")
+      ->capture_default_str();
   app.add_flag("--fit", fit,
                "Also time the whole `sqgrasp fit` pipeline (FitScene: segmentation, then all "
                "objects fitted in parallel) per scene");
@@ -587,22 +592,31 @@ int Run(int argc, char** argv) {
                  "a category of its own");
   std::vector<std::string> cv_variants;
   app.add_option("--cv-variants", cv_variants,
-                 "With --cv: the ablation rows besides the defaults (discontinuities, pairwise, "
+                 "With --cv: the ablation rows besides the defaults (discontinuities, colour, "
+                 "pairwise, "
                  "euclidean; default: all)")
-      ->check(CLI::IsMember({"discontinuities", "pairwise", "euclidean"}));
-  bool model_split = false;
-  SceneOptions split_options;
+      ->check(CLI::IsMember({"discontinuities", "colour", "pairwise", "euclidean"}));
+  bool model_based = false, no_split = false, no_merge = false;
+  SceneOptions model_options;
   CLI::Option* split_option = app.add_flag(
-      "--model-split", model_split,
-      "Score the labels after FitScene's model-based split (and time FitScene); not with --cv "
-      "or --synthetic");
+      "--model-based", model_based,
+      "Score the labels after FitScene's model-based split and merge (and time FitScene); not "
+      "with --cv or --synthetic");
   split_option->excludes(cv_option);
-  app.add_option("--split-min-rms", split_options.split_min_rms_m,
-                 "With --model-split: split_min_rms_m")
+  app.add_flag("--no-split", no_split, "With --model-based: no model-based split")
+      ->needs(split_option);
+  app.add_flag("--no-merge", no_merge, "With --model-based: no model-based merge")
+      ->needs(split_option);
+  app.add_option("--split-min-rms", model_options.split_min_rms_m,
+                 "With --model-based: split_min_rms_m")
       ->needs(split_option)
       ->capture_default_str();
-  app.add_option("--split-max-ratio", split_options.split_max_rms_ratio,
-                 "With --model-split: split_max_rms_ratio")
+  app.add_option("--split-max-ratio", model_options.split_max_rms_ratio,
+                 "With --model-based: split_max_rms_ratio")
+      ->needs(split_option)
+      ->capture_default_str();
+  app.add_option("--merge-min-explained", model_options.merge_min_explained,
+                 "With --model-based: merge_min_explained")
       ->needs(split_option)
       ->capture_default_str();
   cv_option->excludes(views_option);
@@ -614,16 +628,17 @@ int Run(int argc, char** argv) {
                "Explain every missed object: which predicted segment covers it");
   app.add_option("-o,--output", output, "JSON output file (default: stdout)");
   CLI11_PARSE(app, argc, argv);
-  if (synthetic_scenes > 0 && (model_split || cv_folds > 0 || !views_dir.empty())) {
-    std::cerr << "sqgrasp-bench-segment: --synthetic runs on its own; drop --model-split, --cv "
+  if (synthetic_scenes > 0 && (model_based || cv_folds > 0 || !views_dir.empty())) {
+    std::cerr << "sqgrasp-bench-segment: --synthetic runs on its own; drop --model-based, --cv "
                  "and --views.\n";
     return 2;
   }
-  std::optional<SceneOptions> split;
-  if (model_split) {
-    split = split_options;
-    split->model_split = true;
-    split->Validate();  // a bad --split-* value is named before any scene is read
+  std::optional<SceneOptions> models;
+  if (model_based) {
+    models = model_options;
+    models->model_split = !no_split;
+    models->model_merge = !no_merge;
+    models->Validate();  // a bad --split-* or --merge-* value is named before any scene is read
   }
   if (const std::filesystem::path out(output); !output.empty() && out.has_parent_path() &&
                                                !std::filesystem::is_directory(out.parent_path())) {
@@ -638,7 +653,7 @@ int Run(int argc, char** argv) {
                 << "' is not a directory; pass the folder of sqgrasp-sim --views-dir.\n";
       return 2;
     }
-    const std::optional<nlohmann::json> report = RunViews(views_dir, modes, base, repeats, split);
+    const std::optional<nlohmann::json> report = RunViews(views_dir, modes, base, repeats, models);
     if (!report) {
       std::cerr << "sqgrasp-bench-segment: no *_labels.pcd in --views '" << views_dir
                 << "'; write the views with sqgrasp-sim --views-dir.\n";
@@ -731,6 +746,18 @@ int Run(int argc, char** argv) {
                               : "touching - depth discontinuities",
                           discontinuities, TouchingParameters()});
     }
+    SegmentationOptions colour = touching;
+    colour.colour_seams = !touching.colour_seams;
+    if (wanted("colour")) {
+      // The colour threshold with the concavity depth, the cue it competes
+      // with; the other parameters at their defaults (mOSD has colour, the
+      // rendered views have none).
+      variants.push_back({colour.colour_seams ? "touching + colour" : "touching - colour",
+                          colour,
+                          {TouchingParameters().front(),
+                           {"colour_max_chroma_distance",
+                            &SegmentationOptions::colour_max_chroma_distance, 1.0, "a*b*"}}});
+    }
     SegmentationOptions pairwise = touching;
     pairwise.concavity_depth_m = 1.0;  // no cell is ever a seam: the pairwise criterion alone
     std::vector<Parameter> pairwise_parameters = TouchingParameters();
@@ -791,14 +818,15 @@ int Run(int argc, char** argv) {
     for (const std::string& mode_name : modes) {
       SegmentationOptions options = base;
       options.mode = ParseSegmentationMode(mode_name);
-      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, split);
+      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, models);
       const Segmentation& segmentation = timed.segmentation;
       const double time_ms = timed.median_ms;
       double fit_total_ms = 0.0;
       if (fit) {
-        // With --model-split, the split's options; otherwise none.
-        SceneOptions scene_options = split.value_or(SceneOptions{});
-        scene_options.model_split = split.has_value();
+        // With --model-based, its options; otherwise neither split nor merge.
+        SceneOptions scene_options = models.value_or(SceneOptions{});
+        scene_options.model_split = models.has_value() && models->model_split;
+        scene_options.model_merge = models.has_value() && models->model_merge;
         scene_options.segmentation = options;
         std::vector<double> totals;
         int fitted = 0;

@@ -7,5 +7,5 @@ sqgrasp_module(common
 
 sqgrasp_test(common_test
   SOURCES assert_test.cc atomic_file_test.cc format_test.cc option_checks_test.cc
-          parallel_test.cc pinhole_camera_test.cc span_test.cc
+          disjoint_sets_test.cc parallel_test.cc pinhole_camera_test.cc span_test.cc
   DEPS sqgrasp::common sqgrasp::testing)

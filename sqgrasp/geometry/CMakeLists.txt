@@ -6,4 +6,5 @@ sqgrasp_module(geometry
 sqgrasp_test(geometry_test
   SOURCES superquadric_test.cc plane_test.cc sampling_test.cc mesh_test.cc metrics_test.cc
           deformation_test.cc supertoroid_test.cc raycast_test.cc polygon_test.cc principal_axes_test.cc pose_test.cc
+          neighbour_grid_test.cc
   DEPS sqgrasp::geometry)

@@ -12,8 +12,10 @@
 #include <stdexcept>
 
 #include "sqgrasp/common/angles.h"
+#include "sqgrasp/common/disjoint_sets.h"
 #include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/stopwatch.h"
+#include "sqgrasp/geometry/neighbour_grid.h"
 #include "sqgrasp/geometry/polygon.h"
 #include "sqgrasp/geometry/principal_axes.h"
 
@@ -21,174 +23,6 @@ namespace sqgrasp {
 namespace {
 
 constexpr double kDegToRad = kPi / 180.0;
-
-// Cell coordinates packed into 63 bits, 21 per axis (±2^20 cells: ±5 km at 5 mm).
-std::uint64_t PackCell(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
-  constexpr std::int64_t kOffset = std::int64_t{1} << 20;
-  constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
-  return ((static_cast<std::uint64_t>(ix + kOffset) & kMask) << 42) |
-         ((static_cast<std::uint64_t>(iy + kOffset) & kMask) << 21) |
-         (static_cast<std::uint64_t>(iz + kOffset) & kMask);
-}
-
-Eigen::Array3i CellOf(const Eigen::Vector3d& p, double inverse_cell) {
-  return (p.array() * inverse_cell).floor().cast<int>();
-}
-
-// Open-addressing map from packed cell keys to dense ids. Hand-written rather
-// than std::unordered_map: the voxel grid inserts every input point (300k for
-// a 640×480 frame), and a flat table with linear probing is several times
-// faster there than node-based buckets.
-class CellMap {
- public:
-  // `expected`: a guess of the number of keys; the table grows as needed.
-  explicit CellMap(size_t expected) {
-    size_t capacity = 16;
-    while (capacity < 2 * expected) capacity *= 2;
-    keys_.assign(capacity, kEmpty);
-    ids_.resize(capacity);
-    mask_ = capacity - 1;
-  }
-
-  // The id of `key`, inserting `next_id` when it is new.
-  int FindOrInsert(std::uint64_t key, int next_id) {
-    for (size_t slot = Hash(key) & mask_;; slot = (slot + 1) & mask_) {
-      if (keys_[slot] == key) return ids_[slot];
-      if (keys_[slot] == kEmpty) {
-        keys_[slot] = key;
-        ids_[slot] = next_id;
-        if (2 * ++size_ > keys_.size()) Grow();
-        return next_id;
-      }
-    }
-  }
-
-  // The id of `key`, or -1.
-  int Find(std::uint64_t key) const {
-    for (size_t slot = Hash(key) & mask_;; slot = (slot + 1) & mask_) {
-      if (keys_[slot] == key) return ids_[slot];
-      if (keys_[slot] == kEmpty) return -1;
-    }
-  }
-
- private:
-  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  static size_t Hash(std::uint64_t key) {  // splitmix64 finaliser
-    key ^= key >> 30;
-    key *= 0xbf58476d1ce4e5b9ULL;
-    key ^= key >> 27;
-    key *= 0x94d049bb133111ebULL;
-    key ^= key >> 31;
-    return static_cast<size_t>(key);
-  }
-
-  // Doubles the table, keeping the load factor at most 1/2.
-  void Grow() {
-    std::vector<std::uint64_t> keys(2 * keys_.size(), kEmpty);
-    std::vector<int> ids(keys.size());
-    const size_t mask = keys.size() - 1;
-    for (size_t i = 0; i < keys_.size(); ++i) {
-      if (keys_[i] == kEmpty) continue;
-      size_t slot = Hash(keys_[i]) & mask;
-      while (keys[slot] != kEmpty) slot = (slot + 1) & mask;
-      keys[slot] = keys_[i];
-      ids[slot] = ids_[i];
-    }
-    keys_.swap(keys);
-    ids_.swap(ids);
-    mask_ = mask;
-  }
-
-  std::vector<std::uint64_t> keys_;
-  std::vector<int> ids_;
-  size_t mask_ = 0;
-  size_t size_ = 0;
-};
-
-// Fixed-radius neighbour queries over a point set: points bucketed in cubic
-// cells of the query radius, so a query visits 27 cells.
-class NeighbourGrid {
- public:
-  NeighbourGrid(const std::vector<Eigen::Vector3d>& points, double radius)
-      : points_(points), inverse_cell_(1.0 / radius), cells_(points.size()) {
-    std::vector<int> cell_of_point(points.size());
-    for (size_t i = 0; i < points.size(); ++i) {
-      const Eigen::Array3i c = CellOf(points[i], inverse_cell_);
-      const int next = static_cast<int>(starts_.size());
-      const int id = cells_.FindOrInsert(PackCell(c.x(), c.y(), c.z()), next);
-      if (id == next) starts_.push_back(0);
-      cell_of_point[i] = id;
-      ++starts_[id];
-    }
-    // Counting sort of the points by cell.
-    int offset = 0;
-    for (int& start : starts_) {
-      const int count = start;
-      start = offset;
-      offset += count;
-    }
-    starts_.push_back(offset);
-    order_.resize(points.size());
-    std::vector<int> fill(starts_.begin(), starts_.end() - 1);
-    for (size_t i = 0; i < points.size(); ++i)
-      order_[fill[cell_of_point[i]]++] = static_cast<int>(i);
-  }
-
-  // Calls visit(j) for every point j within `radius` (≤ the grid's radius) of p.
-  template <typename Visit>
-  void ForEachWithin(const Eigen::Vector3d& p, double radius, Visit&& visit) const {
-    const Eigen::Array3i c = CellOf(p, inverse_cell_);
-    const double radius2 = radius * radius;
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int id = cells_.Find(PackCell(c.x() + dx, c.y() + dy, c.z() + dz));
-          if (id < 0) continue;
-          for (int k = starts_[id]; k < starts_[id + 1]; ++k) {
-            const int j = order_[k];
-            if ((points_[j] - p).squaredNorm() <= radius2) visit(j);
-          }
-        }
-      }
-    }
-  }
-
- private:
-  const std::vector<Eigen::Vector3d>& points_;
-  double inverse_cell_;
-  CellMap cells_;
-  std::vector<int> starts_;
-  std::vector<int> order_;
-};
-
-class DisjointSets {
- public:
-  explicit DisjointSets(int n) : parent_(n), dense_(n, -1) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-  int Find(int i) {
-    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
-    return i;
-  }
-  void Join(int a, int b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-  // A dense id of i's set: 0, 1, ... in the order the sets are first asked for.
-  int DenseId(int i) {
-    const int root = Find(i);
-    if (dense_[root] < 0) dense_[root] = num_dense_++;
-    return dense_[root];
-  }
-  // How many dense ids were handed out.
-  int num_dense() const { return num_dense_; }
-
- private:
-  std::vector<int> parent_;
-  std::vector<int> dense_;
-  int num_dense_ = 0;
-};
 
 // The voxel grid: cell centroids, input points per cell, and the cell of
 // every input point (-1 when cropped away).
@@ -409,11 +243,14 @@ bool ConvexOrSmooth(const Eigen::Vector3d& x_i, const Eigen::Vector3d& n_i,
 // two objects that meet there.
 //
 // `boundary` (empty, or one flag per point) marks further seam cells: those
-// on a depth discontinuity of the pixel grid.
+// on a depth discontinuity of the pixel grid. `chroma` (empty, or one (a*, b*)
+// per point) cuts the connections across a change of colour.
 std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
                                     const Eigen::Vector3d& sensor,
                                     const SegmentationOptions& options,
-                                    const std::vector<char>& boundary, int* num_components) {
+                                    const std::vector<char>& boundary,
+                                    const std::vector<Eigen::Vector2f>& chroma,
+                                    int* num_components) {
   const int n = static_cast<int>(points.size());
   const NeighbourGrid grid(points, options.normal_radius_m);
   const std::vector<LocalShape> shapes =
@@ -424,15 +261,23 @@ std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
     seam[i] = shapes[i].normal.isZero() || shapes[i].concavity_m > options.concavity_depth_m ||
               (!boundary.empty() && boundary[i]);
   }
+  // Cutting the connections across a change of colour measured better on
+  // mOSD than making the cells beside it seams (docs/perception.md).
+  const float max_chroma2 =
+      static_cast<float>(options.colour_max_chroma_distance * options.colour_max_chroma_distance);
   DisjointSets sets(n);
   for (int i = 0; i < n; ++i) {
     if (seam[i]) continue;
     grid.ForEachWithin(points[i], options.adjacency_m, [&](int j) {
       if (j <= i || seam[j]) return;
-      if (ConvexOrSmooth(points[i], shapes[i].normal, points[j], shapes[j].normal,
-                         min_cos_smooth)) {
-        sets.Join(i, j);
+      if (!ConvexOrSmooth(points[i], shapes[i].normal, points[j], shapes[j].normal,
+                          min_cos_smooth)) {
+        return;
       }
+      if (!chroma.empty() && (chroma[i] - chroma[j]).squaredNorm() > max_chroma2) {
+        return;  // convex or smooth, but a change of colour: two objects side by side
+      }
+      sets.Join(i, j);
     });
   }
   std::vector<int> component(n, -1), queue;
@@ -467,6 +312,44 @@ std::vector<int> TouchingComponents(const std::vector<Eigen::Vector3d>& points,
   }
   *num_components = count;
   return component;
+}
+
+// CIELAB (a*, b*) of an sRGB colour (D65 white; CIE 15:2004).
+Eigen::Vector2f Chroma(double r, double g, double b) {
+  auto linear = [](double c) {
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  };
+  const double rl = linear(r), gl = linear(g), bl = linear(b);
+  const double x = (0.4124 * rl + 0.3576 * gl + 0.1805 * bl) / 0.95047;
+  const double y = 0.2126 * rl + 0.7152 * gl + 0.0722 * bl;
+  const double z = (0.0193 * rl + 0.1192 * gl + 0.9505 * bl) / 1.08883;
+  auto f = [](double t) {
+    constexpr double kDelta = 6.0 / 29.0;
+    return t > kDelta * kDelta * kDelta ? std::cbrt(t) : t / (3.0 * kDelta * kDelta) + 4.0 / 29.0;
+  };
+  return Eigen::Vector2f(static_cast<float>(500.0 * (f(x) - f(y))),
+                         static_cast<float>(200.0 * (f(y) - f(z))));
+}
+
+// The chroma of every voxel cell's mean colour; empty for a cloud without
+// colour or with the cue off.
+std::vector<Eigen::Vector2f> CellChroma(const CloudView& cloud, const VoxelGrid& voxels,
+                                        const SegmentationOptions& options) {
+  std::vector<Eigen::Vector2f> chroma;
+  if (!options.colour_seams || cloud.rgb.empty()) return chroma;
+  std::vector<Eigen::Vector3d> sum(voxels.centroids.size(), Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < voxels.cell_of_point.size(); ++i) {
+    const int c = voxels.cell_of_point[i];
+    if (c < 0) continue;
+    const std::uint32_t rgb = cloud.rgb[i];
+    sum[c] += Eigen::Vector3d((rgb >> 16) & 0xff, (rgb >> 8) & 0xff, rgb & 0xff);
+  }
+  chroma.reserve(sum.size());
+  for (size_t c = 0; c < sum.size(); ++c) {
+    const Eigen::Vector3d mean = sum[c] / (255.0 * voxels.counts[c]);
+    chroma.push_back(Chroma(mean.x(), mean.y(), mean.z()));
+  }
+  return chroma;
 }
 
 // Depth discontinuities of an organised cloud. Along each image row and
@@ -734,11 +617,13 @@ CellsOverTable CellsInHullPrism(const std::vector<Eigen::Vector3d>& cells,
 // returns the object of every cell (−1: none).
 //
 // `discontinuity` (empty, or one flag per voxel cell): cells on a depth
-// discontinuity, seams in touching mode.
+// discontinuity, seams in touching mode. `cell_chroma` (empty, or one per
+// voxel cell): colours for the colour cue.
 std::vector<int> SplitObjects(const VoxelGrid& voxels, const std::vector<int>& object_cells,
                               const Plane& plane, const Eigen::Vector3d& sensor_origin,
                               const SegmentationOptions& options,
                               const std::vector<char>& discontinuity,
+                              const std::vector<Eigen::Vector2f>& cell_chroma,
                               std::vector<SceneObject>* objects) {
   const std::vector<Eigen::Vector3d>& cells = voxels.centroids;
   std::vector<Eigen::Vector3d> object_points;
@@ -749,13 +634,18 @@ std::vector<int> SplitObjects(const VoxelGrid& voxels, const std::vector<int>& o
     boundary.reserve(object_cells.size());
     for (int c : object_cells) boundary.push_back(discontinuity[c]);
   }
+  std::vector<Eigen::Vector2f> chroma;
+  if (!cell_chroma.empty()) {
+    chroma.reserve(object_cells.size());
+    for (int c : object_cells) chroma.push_back(cell_chroma[c]);
+  }
   int num_components = 0;
   std::vector<int> component_of;
   if (options.mode == SegmentationMode::kEuclidean) {
     component_of = Components(object_points, options.cluster_tolerance_m, &num_components);
   } else {
-    component_of =
-        TouchingComponents(object_points, sensor_origin, options, boundary, &num_components);
+    component_of = TouchingComponents(object_points, sensor_origin, options, boundary, chroma,
+                                      &num_components);
   }
 
   // Input-point counts decide which components are objects, and their order.
@@ -859,6 +749,7 @@ void SegmentationOptions::Validate() const {
     fail("table_max_median_tilt_deg", table_max_median_tilt_deg, "in (0, 90]");
   positive("depth_noise_at_1m_m", depth_noise_at_1m_m);
   positive("depth_jump_sigmas", depth_jump_sigmas);
+  positive("colour_max_chroma_distance", colour_max_chroma_distance);
   if (!(concavity_depth_m >= 0.0) || !std::isfinite(concavity_depth_m))
     fail("concavity_depth_m", concavity_depth_m, ">= 0 and finite");
   if (table_ransac_iterations < 1) fail("table_ransac_iterations", table_ransac_iterations, ">= 1");
@@ -939,7 +830,8 @@ Segmentation SegmentScene(const CloudView& cloud, const SegmentationOptions& opt
   const CellsOverTable over_table = CellsInHullPrism(cells, hull, table_2d, plane, options);
   const std::vector<int> object_of_cell =
       SplitObjects(voxels, over_table.object_cells, plane, sensor_origin, options,
-                   DepthDiscontinuityCells(cloud, voxels, options), &result.objects);
+                   DepthDiscontinuityCells(cloud, voxels, options),
+                   CellChroma(cloud, voxels, options), &result.objects);
   LabelPoints(points, voxels, over_table.inside, object_of_cell, plane, options, &result,
               &table.num_points);
   result.table = std::move(table);

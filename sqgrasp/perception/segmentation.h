@@ -108,6 +108,16 @@ struct SegmentationOptions {
   /// difference of two independent readings (√2 σ).
   double depth_jump_sigmas = 3.0;
 
+  /// Touching mode, clouds with colour only: the connection between two
+  /// cells whose mean colours differ in chroma by more than
+  /// colour_max_chroma_distance is cut, however convex (docs/perception.md,
+  /// "Colour"). Chroma is the (a*, b*) plane of CIELAB: a change of lighting
+  /// or shading moves L* far more than it. Clouds without colour are
+  /// segmented without it. Off: on mOSD it only costs precision (printed
+  /// boxes are cut along their print).
+  bool colour_seams = false;
+  double colour_max_chroma_distance = 20.0;
+
   /// RANSAC seed: the same seed and input give the same result.
   std::uint64_t seed = 0;
 

@@ -252,6 +252,7 @@ TEST(SegmentScene, FindsNoTableInAScanOfACanAllRound) {
 // An axis-aligned box in the world frame W (table z = 0).
 struct Box {
   Vector3d min_W, max_W;
+  std::uint32_t rgb = 0x808080;  // 0x00RRGGBB; the table is 0xc0c0c0
 };
 
 // An organised, noise-free depth view of boxes on a 0.6 m square table: a
@@ -273,6 +274,7 @@ PointCloud RenderOrganised(const std::vector<Box>& boxes, const Vector3d& eye_W,
       const Vector3d d_W = X_WC.linear() * d_C;
       const Vector3d o_W = X_WC.translation();
       double t_hit = std::numeric_limits<double>::infinity();
+      std::uint32_t rgb = 0xc0c0c0;
       if (d_W.z() < 0.0) {  // the table
         const double t = -o_W.z() / d_W.z();
         const Vector3d p = o_W + t * d_W;
@@ -286,10 +288,14 @@ PointCloud RenderOrganised(const std::vector<Box>& boxes, const Vector3d& eye_W,
           t0 = std::max(t0, std::min(a, b));
           t1 = std::min(t1, std::max(a, b));
         }
-        if (t0 <= t1 && t0 < t_hit) t_hit = t0;
+        if (t0 <= t1 && t0 < t_hit) {
+          t_hit = t0;
+          rgb = box.rgb;
+        }
       }
       if (!std::isfinite(t_hit)) continue;
       cloud.points.push_back(t_hit * d_C);
+      cloud.rgb.push_back(rgb);
       cloud.source_indices.push_back(v * kWidth + u);
     }
   }
@@ -328,6 +334,55 @@ TEST(SegmentScene, DepthDiscontinuitiesSplitBoxesBehindOneAnother) {
     }
     const double share = static_cast<double>(front) / object.point_indices.size();
     EXPECT_TRUE(share > 0.97 || share < 0.03) << share;
+  }
+}
+
+// Two boxes of the same height side by side, touching face to face: their
+// tops and fronts are coplanar, so every connection across the contact is
+// smooth or convex and the geometry joins them. One is red, one green: the
+// colour cue cuts the connections between the two colours, so each box is
+// a segment of its own; the cells straddling the contact have a mixed
+// colour and become a thin third segment. A copy without colour keeps
+// working (without the cue), and so does one box of two equal halves.
+TEST(SegmentScene, ColourSeamsSplitFlushBoxesOfTwoColours) {
+  const std::vector<Box> boxes = {
+      {Vector3d(-0.04, -0.06, 0.0), Vector3d(0.04, 0.0, 0.05), 0xc02020},
+      {Vector3d(-0.04, 0.0, 0.0), Vector3d(0.04, 0.06, 0.05), 0x20a030}};
+  const PointCloud cloud = RenderOrganised(boxes, Vector3d(-0.45, 0.0, 0.5), Vector3d(0, 0, 0.03));
+  SegmentationOptions options;
+  const Segmentation without = SegmentScene(cloud, options);
+  options.colour_seams = true;
+  const Segmentation with = SegmentScene(cloud, options);
+  PointCloud grey = cloud;
+  grey.rgb.clear();
+  const Segmentation colourless = SegmentScene(grey, options);
+  std::vector<Box> one_colour = boxes;
+  one_colour[1].rgb = one_colour[0].rgb;
+  const Segmentation same = SegmentScene(
+      RenderOrganised(one_colour, Vector3d(-0.45, 0.0, 0.5), Vector3d(0, 0, 0.03)), options);
+  ASSERT_TRUE(without.table && with.table && colourless.table && same.table);
+  EXPECT_EQ(without.objects.size(), 1u);  // premise: the geometry alone joins them
+  ASSERT_GE(with.objects.size(), 2u);
+  ASSERT_LE(with.objects.size(), 3u);
+  EXPECT_EQ(colourless.objects.size(), 1u);
+  EXPECT_EQ(same.objects.size(), 1u);
+  // The two largest segments are the two boxes: each lies on one side of
+  // y = 0 and holds most of its box's points. A third is the thin strip.
+  const Eigen::Isometry3d X_WC = LookAtCamera(Vector3d(-0.45, 0.0, 0.5), Vector3d(0, 0, 0.03));
+  const size_t total = without.objects[0].point_indices.size();
+  int sides = 0;
+  for (size_t k = 0; k < 2; ++k) {
+    const SceneObject& object = with.objects[k];
+    int left = 0;
+    for (int i : object.point_indices) left += (X_WC * cloud.points[i]).y() < 0.0;
+    const double share = static_cast<double>(left) / object.point_indices.size();
+    EXPECT_TRUE(share > 0.97 || share < 0.03) << share;
+    sides += share > 0.5 ? 1 : 2;
+    EXPECT_GT(object.point_indices.size(), 0.4 * total) << k;
+  }
+  EXPECT_EQ(sides, 3);  // one of each
+  if (with.objects.size() == 3) {
+    EXPECT_LT(with.objects[2].point_indices.size(), 0.1 * total);
   }
 }
 

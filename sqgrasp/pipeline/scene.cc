@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
 
+#include "sqgrasp/common/disjoint_sets.h"
 #include "sqgrasp/common/option_checks.h"
 #include "sqgrasp/common/parallel.h"
 #include "sqgrasp/common/stopwatch.h"
+#include "sqgrasp/geometry/neighbour_grid.h"
 
 namespace sqgrasp {
 void SceneOptions::Validate() const {
@@ -28,6 +31,8 @@ void SceneOptions::Validate() const {
               "split_min_rms_m", split_min_rms_m, "it must be positive and finite");
   CheckOption(split_max_rms_ratio > 0.0 && split_max_rms_ratio < 1.0, "SceneOptions",
               "split_max_rms_ratio", split_max_rms_ratio, "it must be in (0, 1)");
+  CheckOption(merge_min_explained > 0.0 && merge_min_explained <= 1.0, "SceneOptions",
+              "merge_min_explained", merge_min_explained, "it must be in (0, 1]");
   CheckOption(split_min_part_points >= 10, "SceneOptions", "split_min_part_points",
               split_min_part_points, "it must be >= 10 (a fit needs 10 points)");
 }
@@ -146,18 +151,19 @@ std::optional<SplitModels> TrySplit(const std::vector<Eigen::Vector3d>& points, 
 }
 
 // Applies SceneOptions::model_split to a fitted scene: splits the segments
-// it explains better as two (`fit_points_of[k]`: the points object k was
-// fitted on), then restores the order by decreasing point
-// count and the labels. Returns the number of segments split.
-int SplitByModels(Span<const Eigen::Vector3d> points,
-                  const std::vector<std::vector<Eigen::Vector3d>>& fit_points_of,
-                  const FitOptions& fit_options, const SceneOptions& options, SceneResult* result) {
+// it explains better as two. The second part of a split segment is appended;
+// `fit_points_of` (the points each object was fitted on) and `origin_of` (the
+// segment each object came from) follow. Returns the number of segments split.
+int SplitByModels(Span<const Eigen::Vector3d> points, const FitOptions& fit_options,
+                  const SceneOptions& options, SceneResult* result,
+                  std::vector<std::vector<Eigen::Vector3d>>* fit_points_of,
+                  std::vector<int>* origin_of) {
   std::vector<SceneObject>& objects = result->segmentation.objects;
   const size_t count = objects.size();
   std::vector<std::optional<SplitModels>> splits(count);
   ParallelForEach(count, options.num_threads, [&](size_t k) {
     if (!result->objects[k].fitted) return;
-    const std::vector<Eigen::Vector3d>& fit_points = fit_points_of[k];
+    const std::vector<Eigen::Vector3d>& fit_points = (*fit_points_of)[k];
     const double rms_one = RmsRadial(result->objects[k].fit.superquadric, fit_points);
     if (!(rms_one > options.split_min_rms_m)) return;
     splits[k] = TrySplit(fit_points, rms_one, fit_options, options);
@@ -176,12 +182,17 @@ int SplitByModels(Span<const Eigen::Vector3d> points,
       part.point_indices.push_back(i);
       part.bounds.extend(points[i]);
     }
+    if (a.point_indices.empty() || b.point_indices.empty()) continue;
     for (const Eigen::Vector3d& c : objects[k].cell_points) {
       (nearer_b(c) ? b : a).cell_points.push_back(c);
     }
-    if (a.point_indices.empty() || b.point_indices.empty()) continue;
+    std::vector<Eigen::Vector3d> fit_a, fit_b;
+    for (const Eigen::Vector3d& p : (*fit_points_of)[k]) (nearer_b(p) ? fit_b : fit_a).push_back(p);
     objects[k] = std::move(a);
     objects.push_back(std::move(b));
+    (*fit_points_of)[k] = std::move(fit_a);
+    fit_points_of->push_back(std::move(fit_b));
+    origin_of->push_back((*origin_of)[k]);
     result->objects[k].fit = std::move(splits[k]->first);
     SceneObjectFit second_fit;
     second_fit.fitted = true;
@@ -189,8 +200,123 @@ int SplitByModels(Span<const Eigen::Vector3d> points,
     result->objects.push_back(std::move(second_fit));
     ++num_splits;
   }
-  if (num_splits == 0) return 0;
-  // Decreasing point count, as SegmentScene orders them; then the labels.
+  return num_splits;
+}
+
+// Whether `model`, which misses its own points by `model_rms` (RMS radial
+// distance), explains at least `min_fraction` of `points`: a point is
+// explained when it lies inside the model or outside by at most model_rms
+// plus 3σ of the sensor's depth noise at its range.
+bool ExplainsMost(const Superquadric& model, double model_rms,
+                  const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& sensor_origin,
+                  double noise_at_1m_m, double min_fraction) {
+  const size_t n = points.size();
+  const size_t needed = static_cast<size_t>(std::ceil(min_fraction * static_cast<double>(n)));
+  size_t explained = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double range2 = (points[i] - sensor_origin).squaredNorm();
+    explained += model.SignedRadialDistance(points[i]) < model_rms + 3.0 * noise_at_1m_m * range2;
+    if (explained >= needed) return true;
+    if (explained + (n - i - 1) < needed) return false;
+  }
+  return explained >= needed && n > 0;
+}
+
+// Applies SceneOptions::model_merge: joins neighbouring segments one model
+// explains (see there); each merged object keeps the member model of lowest
+// RMS over the union's fit points. Segments from one split are never
+// rejoined. Returns the number of segments absorbed.
+int MergeByModels(const Eigen::Vector3d& sensor_origin, const SceneOptions& options,
+                  SceneResult* result,
+                  const std::vector<std::vector<Eigen::Vector3d>>& fit_points_of,
+                  const std::vector<int>& origin_of) {
+  std::vector<SceneObject>& objects = result->segmentation.objects;
+  const size_t count = objects.size();
+  if (count < 2) return 0;
+  // Which models explain their own points well enough to explain others'.
+  std::vector<double> rms(count, std::numeric_limits<double>::infinity());
+  ParallelForEach(count, options.num_threads, [&](size_t k) {
+    if (result->objects[k].fitted && !fit_points_of[k].empty()) {
+      rms[k] = RmsRadial(result->objects[k].fit.superquadric, fit_points_of[k]);
+    }
+  });
+  const double adjacency = options.segmentation.adjacency_m;
+  const double noise = options.segmentation.depth_noise_at_1m_m;
+  std::vector<std::vector<int>> joins(count);
+  ParallelForEach(count, options.num_threads, [&](size_t a) {
+    if (!(rms[a] <= options.split_min_rms_m)) return;
+    Eigen::AlignedBox3d reach = objects[a].bounds;
+    reach.min().array() -= adjacency;
+    reach.max().array() += adjacency;
+    std::optional<NeighbourGrid> cells_of_a;
+    for (size_t b = 0; b < count; ++b) {
+      if (b == a || origin_of[b] == origin_of[a] || !reach.intersects(objects[b].bounds)) continue;
+      if (!ExplainsMost(result->objects[a].fit.superquadric, rms[a], fit_points_of[b],
+                        sensor_origin, noise, options.merge_min_explained)) {
+        continue;
+      }
+      if (!cells_of_a) cells_of_a.emplace(objects[a].cell_points, adjacency);
+      const std::vector<Eigen::Vector3d>& cells_of_b = objects[b].cell_points;
+      if (std::any_of(cells_of_b.begin(), cells_of_b.end(), [&](const Eigen::Vector3d& c) {
+            return cells_of_a->AnyWithin(c, adjacency);
+          })) {
+        joins[a].push_back(static_cast<int>(b));
+      }
+    }
+  });
+  DisjointSets sets(static_cast<int>(count));
+  for (size_t a = 0; a < count; ++a) {
+    for (const int b : joins[a]) sets.Join(static_cast<int>(a), b);
+  }
+  std::vector<std::vector<size_t>> members(count);
+  for (size_t k = 0; k < count; ++k)
+    members[static_cast<size_t>(sets.Find(static_cast<int>(k)))].push_back(k);
+  int num_merges = 0;
+  std::vector<SceneObject> merged_objects;
+  std::vector<SceneObjectFit> merged_fits;
+  for (size_t root = 0; root < count; ++root) {
+    const std::vector<size_t>& group = members[root];
+    if (group.empty()) continue;
+    if (group.size() == 1) {
+      merged_objects.push_back(std::move(objects[root]));
+      merged_fits.push_back(std::move(result->objects[root]));
+      continue;
+    }
+    std::vector<Eigen::Vector3d> union_fit_points;
+    SceneObject merged;
+    for (const size_t k : group) {
+      union_fit_points.insert(union_fit_points.end(), fit_points_of[k].begin(),
+                              fit_points_of[k].end());
+      merged.point_indices.insert(merged.point_indices.end(), objects[k].point_indices.begin(),
+                                  objects[k].point_indices.end());
+      merged.cell_points.insert(merged.cell_points.end(), objects[k].cell_points.begin(),
+                                objects[k].cell_points.end());
+      merged.bounds.extend(objects[k].bounds);
+    }
+    std::sort(merged.point_indices.begin(), merged.point_indices.end());
+    size_t best = group.front();
+    double best_rms = std::numeric_limits<double>::infinity();
+    for (const size_t k : group) {
+      if (!(rms[k] <= options.split_min_rms_m)) continue;
+      const double union_rms = RmsRadial(result->objects[k].fit.superquadric, union_fit_points);
+      if (union_rms < best_rms) {
+        best_rms = union_rms;
+        best = k;
+      }
+    }
+    merged_objects.push_back(std::move(merged));
+    merged_fits.push_back(std::move(result->objects[best]));
+    num_merges += static_cast<int>(group.size()) - 1;
+  }
+  objects = std::move(merged_objects);
+  result->objects = std::move(merged_fits);
+  return num_merges;
+}
+
+// Restores SegmentScene's order (decreasing point count) after a split or a
+// merge, then the labels and point counts.
+void SortAndRelabel(SceneResult* result) {
+  std::vector<SceneObject>& objects = result->segmentation.objects;
   std::vector<size_t> order(objects.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
@@ -210,7 +336,6 @@ int SplitByModels(Span<const Eigen::Vector3d> points,
     result->objects[k].num_points = static_cast<int>(objects[k].point_indices.size());
     for (const int i : objects[k].point_indices) result->segmentation.labels[i] = label;
   }
-  return num_splits;
 }
 
 }  // namespace
@@ -253,9 +378,16 @@ SceneResult FitScene(const CloudView& cloud, const SceneOptions& options) {
     }
   };
   ParallelForEach(objects.size(), options.num_threads, fit_one);
+  std::vector<int> origin_of(objects.size());
+  std::iota(origin_of.begin(), origin_of.end(), 0);
   if (options.model_split) {
-    result.num_splits = SplitByModels(points, fit_points_of, fit_options, options, &result);
+    result.num_splits =
+        SplitByModels(points, fit_options, options, &result, &fit_points_of, &origin_of);
   }
+  if (options.model_merge) {
+    result.num_merges = MergeByModels(sensor_origin, options, &result, fit_points_of, origin_of);
+  }
+  if (result.num_splits > 0 || result.num_merges > 0) SortAndRelabel(&result);
   const Stopwatch::Clock::time_point fitted = Stopwatch::Clock::now();
   result.perception_ms = Stopwatch::MillisecondsBetween(stopwatch.start(), segmented);
   result.fitting_ms = Stopwatch::MillisecondsBetween(segmented, fitted);

@@ -41,6 +41,22 @@ struct SceneOptions {
   double split_max_rms_ratio = 0.5;
   int split_min_part_points = 20;
 
+  /// Model-based merge (the other half of recover-and-select): segment B
+  /// joins a neighbouring segment A (cells within segmentation.adjacency_m)
+  /// when A's superquadric, itself within split_min_rms_m of A's points,
+  /// explains at least merge_min_explained of B's fit points — each inside
+  /// the model, or outside it by at most A's RMS plus 3σ of the depth noise
+  /// at the point's range (segmentation.depth_noise_at_1m_m · r²). Solid
+  /// objects do not interpenetrate, so a segment lying on or inside another's
+  /// model is that object's own surface: the inside of a cup or bowl, which
+  /// the concavity cue cuts off at its seams. The merged object keeps the
+  /// member model of lowest RMS over the union; the two parts of one split
+  /// are never rejoined. docs/perception.md, "Model-based merge", gives the
+  /// measurements.
+  bool model_merge = true;
+  /// A majority: most of B must be A's surface or inside it.
+  double merge_min_explained = 0.5;
+
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
 };
@@ -65,8 +81,10 @@ struct SceneResult {
   std::vector<SceneObjectFit> objects;
   /// Segments the model-based split cut in two (each adds one object).
   int num_splits = 0;
+  /// Segments the model-based merge joined to another (each removes one).
+  int num_merges = 0;
   /// Wall times, milliseconds: segmentation, all fits (parallel, the
-  /// model-based split included), both.
+  /// model-based split and merge included), both.
   double perception_ms = 0.0;
   double fitting_ms = 0.0;
   double total_ms = 0.0;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -120,6 +122,132 @@ TEST(FitScene, ModelSplitSeparatesSameHeightBoxesTheSegmentationJoins) {
     EXPECT_GT(best_iou, 0.85) << k;
     EXPECT_GT(best_volume_iou, 0.5) << k;  // partial views of 3 cm thick boxes
   }
+}
+
+// An open cup (a cylindrical shell with a floor) standing on the table,
+// table-frame W (z up): first hit of the ray o + t·d with its outer wall,
+// inner wall, rim or inner floor, or nullopt.
+struct Cup {
+  Eigen::Vector2d centre;
+  double outer_radius, inner_radius, height, floor;
+};
+std::optional<double> IntersectCup(const Cup& cup, const Vector3d& o, const Vector3d& d) {
+  double best = std::numeric_limits<double>::infinity();
+  auto keep = [&](double t, double z_min, double z_max) {
+    const double z = o.z() + t * d.z();
+    if (t > 0.0 && z >= z_min && z <= z_max) best = std::min(best, t);
+  };
+  const Eigen::Vector2d q = o.head<2>() - cup.centre, e = d.head<2>();
+  for (const double radius : {cup.outer_radius, cup.inner_radius}) {
+    const double a = e.squaredNorm(), b = 2.0 * q.dot(e), c = q.squaredNorm() - radius * radius;
+    const double disc = b * b - 4.0 * a * c;
+    if (disc < 0.0) continue;
+    const double lowest = radius == cup.outer_radius ? 0.0 : cup.floor;
+    for (const double sign : {-1.0, 1.0})
+      keep((-b + sign * std::sqrt(disc)) / (2.0 * a), lowest, cup.height);
+  }
+  for (const double z : {cup.height, cup.floor}) {  // the rim's ring and the inner floor's disc
+    const double t = (z - o.z()) / d.z();
+    const double rho = (q + t * e).norm();
+    const bool on = z == cup.height ? rho >= cup.inner_radius && rho <= cup.outer_radius
+                                    : rho <= cup.inner_radius;
+    if (on) keep(t, z - 1e-9, z + 1e-9);
+  }
+  if (!std::isfinite(best)) return std::nullopt;
+  return best;
+}
+
+// A cup seen from above at 45° with a lower box in front of it, touching its
+// wall: the concavity cue cuts the cup's inside (its inner wall and floor are
+// concave seen from the camera) off its outer wall and rim, and the box off
+// the cup. The outer part's superquadric, a solid cylinder, holds the
+// inside's points, so the model-based merge joins them; the box, whose top
+// lies outside the cup's model but for the cells at the contact, stays an
+// object of its own.
+TEST(FitScene, ModelMergeRejoinsTheInsideOfACupTheSegmentationCutsOff) {
+  const Cup cup{Eigen::Vector2d(0.0, 0.0), 0.04, 0.035, 0.09, 0.006};
+  const Eigen::AlignedBox3d box(Vector3d(-0.1, -0.03, 0.0), Vector3d(-0.04, 0.03, 0.04));
+  const Eigen::Isometry3d X_WC = LookAtCamera(Vector3d(-0.45, 0.0, 0.5), Vector3d(0, 0.03, 0.04));
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  std::vector<Vector3d> points_C;
+  std::vector<int> truth;  // 0 the cup, 1 the box, -1 the table
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      const Vector3d d_C((u - 319.5) / 525.0, (v - 239.5) / 525.0, 1.0);
+      const Vector3d d_W = X_WC.linear() * d_C, o_W = X_WC.translation();
+      double t = std::numeric_limits<double>::infinity();
+      int hit = -2;
+      if (d_W.z() < 0.0) {
+        const double t_table = -o_W.z() / d_W.z();
+        const Vector3d p = o_W + t_table * d_W;
+        if (std::abs(p.x()) < 0.25 && std::abs(p.y()) < 0.25) {
+          t = t_table;
+          hit = -1;
+        }
+      }
+      if (const auto t_cup = IntersectCup(cup, o_W, d_W); t_cup && *t_cup < t) {
+        t = *t_cup;
+        hit = 0;
+      }
+      double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();  // slab test
+      for (int axis = 0; axis < 3; ++axis) {
+        const double a = (box.min()[axis] - o_W[axis]) / d_W[axis];
+        const double b = (box.max()[axis] - o_W[axis]) / d_W[axis];
+        t0 = std::max(t0, std::min(a, b));
+        t1 = std::min(t1, std::max(a, b));
+      }
+      if (t0 <= t1 && t0 < t) {
+        t = t0;
+        hit = 1;
+      }
+      if (hit == -2) continue;
+      points_C.push_back((t + noise(rng)) * d_C);
+      truth.push_back(hit);
+    }
+  }
+  auto cup_segments = [&](const SceneResult& scene) {
+    int count = 0;
+    for (const SceneObject& object : scene.segmentation.objects) {
+      int on_cup = 0;
+      for (const int i : object.point_indices) on_cup += truth[i] == 0;
+      count += 2 * on_cup > static_cast<int>(object.point_indices.size());
+    }
+    return count;
+  };
+  SceneOptions options;
+  options.model_merge = false;
+  const SceneResult cut = FitScene(points_C, Vector3d::Zero(), options);
+  ASSERT_GE(cup_segments(cut), 2);  // premise: the segmentation cuts the cup
+  EXPECT_EQ(cut.num_merges, 0);
+  options.model_merge = true;
+  const SceneResult merged = FitScene(points_C, Vector3d::Zero(), options);
+  EXPECT_EQ(cup_segments(merged), 1);
+  EXPECT_EQ(merged.num_merges, static_cast<int>(cut.objects.size() - merged.objects.size()));
+  ASSERT_EQ(merged.objects.size(), 2u);
+  ASSERT_EQ(merged.segmentation.objects.size(), 2u);
+  // Each object is one of the two (point IoU with its truth), sorted by size,
+  // the labels following the objects, each with a model.
+  int total[2] = {0, 0};
+  for (const int label : truth) {
+    if (label >= 0) ++total[label];
+  }
+  for (size_t k = 0; k < 2; ++k) {
+    const std::vector<int>& indices = merged.segmentation.objects[k].point_indices;
+    int on[2] = {0, 0};
+    for (const int i : indices) {
+      if (truth[i] >= 0) ++on[truth[i]];
+      ASSERT_EQ(merged.segmentation.labels[i], kFirstObjectLabel + k);
+    }
+    const int which = on[1] > on[0];
+    const double iou = static_cast<double>(on[which]) /
+                       (total[which] + static_cast<int>(indices.size()) - on[which]);
+    EXPECT_GT(iou, 0.9) << k;
+    EXPECT_TRUE(merged.objects[k].fitted);
+    EXPECT_EQ(merged.objects[k].label, kFirstObjectLabel + k);
+    EXPECT_EQ(merged.objects[k].num_points, static_cast<int>(indices.size()));
+  }
+  EXPECT_GE(merged.objects[0].num_points, merged.objects[1].num_points);
 }
 
 // A 640x480 millimetre depth PNG of three objects on a table, ray cast per

@@ -388,6 +388,8 @@ void BindPerception(py::module_& m) {
       .def_readwrite("depth_discontinuities", &SegmentationOptions::depth_discontinuities)
       .def_readwrite("depth_noise_at_1m_m", &SegmentationOptions::depth_noise_at_1m_m)
       .def_readwrite("depth_jump_sigmas", &SegmentationOptions::depth_jump_sigmas)
+      .def_readwrite("colour_seams", &SegmentationOptions::colour_seams)
+      .def_readwrite("colour_max_chroma_distance", &SegmentationOptions::colour_max_chroma_distance)
       .def_readwrite("seed", &SegmentationOptions::seed)
       .def("validate", &SegmentationOptions::Validate,
            "Raises ValueError naming the first bad field.");

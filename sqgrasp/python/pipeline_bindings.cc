@@ -115,7 +115,8 @@ void BindPipeline(py::module_& m) {
       m, "SceneOptions",
       "Options of the scene pipeline: segmentation (SegmentationOptions), fit (FitOptions), "
       "num_threads (0: all cores), min_cells_for_fit, max_fit_points, and the model-based split "
-      "(model_split, split_min_rms_m, split_max_rms_ratio, split_min_part_points).");
+      "(model_split, split_min_rms_m, split_max_rms_ratio, split_min_part_points) and merge "
+      "(model_merge, merge_min_explained).");
   DefOptionsInit<SceneOptions>(scene_options, "SceneOptions");
   scene_options.def_readwrite("segmentation", &SceneOptions::segmentation)
       .def_readwrite("fit", &SceneOptions::fit)
@@ -126,6 +127,8 @@ void BindPipeline(py::module_& m) {
       .def_readwrite("split_min_rms_m", &SceneOptions::split_min_rms_m)
       .def_readwrite("split_max_rms_ratio", &SceneOptions::split_max_rms_ratio)
       .def_readwrite("split_min_part_points", &SceneOptions::split_min_part_points)
+      .def_readwrite("model_merge", &SceneOptions::model_merge)
+      .def_readwrite("merge_min_explained", &SceneOptions::merge_min_explained)
       .def("validate", &SceneOptions::Validate);
 
   py::class_<GraspOptions> grasp_options(
@@ -335,6 +338,7 @@ void BindPipeline(py::module_& m) {
       .def_readonly("segmentation", &SceneResult::segmentation)
       .def_readonly("objects", &SceneResult::objects)
       .def_readonly("num_splits", &SceneResult::num_splits)
+      .def_readonly("num_merges", &SceneResult::num_merges)
       .def_readonly("perception_ms", &SceneResult::perception_ms)
       .def_readonly("fitting_ms", &SceneResult::fitting_ms)
       .def_readonly("total_ms", &SceneResult::total_ms)

@@ -204,6 +204,23 @@ def test_fit_scene_equals_cli(bin_dir, tmp_path, scene, cloud):
     assert _without_timing(ours) == _without_timing(json.loads(out.read_text()))
 
 
+def test_model_based_split_and_merge_options(shared_data):
+    # region_growing_rgb_tutorial.pcd: a cluttered scan whose segments the
+    # model-based split and merge both change (docs/perception.md).
+    cloud = sqgrasp.read_point_cloud(str(shared_data / "scans" / "region_growing_rgb_tutorial.pcd"))
+    plain = sqgrasp.fit_scene(cloud, model_split=False, model_merge=False)
+    assert plain.num_splits == 0 and plain.num_merges == 0
+    merged = sqgrasp.fit_scene(cloud, model_split=False)
+    assert merged.num_merges >= 1 and merged.num_splits == 0
+    assert len(merged.objects) == len(plain.objects) - merged.num_merges
+    both = sqgrasp.fit_scene(cloud)
+    assert len(both.objects) == len(plain.objects) + both.num_splits - both.num_merges
+    options = sqgrasp.SceneOptions()
+    assert options.model_merge and options.merge_min_explained == 0.5
+    with pytest.raises(ValueError, match="merge_min_explained"):
+        sqgrasp.fit_scene(cloud, merge_min_explained=0.0)
+
+
 def test_to_html_is_a_page(cloud):
     page = sqgrasp.Planner().plan(cloud).to_html(title="learn3")
     assert page.startswith("<!DOCTYPE html>") and "learn3" in page
