@@ -124,15 +124,24 @@ TEST_F(SimCliTest, SmokeRunWithPrimitivesWritesTheResults) {
   EXPECT_GE(views, 1);
   EXPECT_EQ(labels, views);
   // sqgrasp-bench-segment scores the labelled views with the mOSD matcher.
+  // The PCL supervoxel + LCCP peer row runs on the same views.
   const std::string bench = "cd '" + dir_.string() + "' && '" + SQGRASP_BENCH_SEGMENT +
-                            "' --views . --mode euclidean --repeats 1 -o seg.json 2>/dev/null";
+                            "' --views . --mode euclidean --mode lccp --lccp-min-segment 3 "
+                            "--repeats 1 -o seg.json 2>/dev/null";
   ASSERT_EQ(std::system(bench.c_str()), 0);
   const Json seg = Json::parse(ReadFile(dir_ / "seg.json"));
   EXPECT_EQ(seg.at("views"), labels);
-  const Json& euclidean = seg.at("modes").at("euclidean");
-  // Primitives stand apart in packed scenes: most are found.
-  EXPECT_GT(euclidean.at("true_positives").get<int>(), 0);
-  EXPECT_EQ(euclidean.at("views").size(), static_cast<std::size_t>(labels));
+  for (const char* mode : {"euclidean", "lccp"}) {
+    const Json& scores = seg.at("modes").at(mode);
+    // Primitives stand apart in packed scenes: most are found.
+    EXPECT_GT(scores.at("true_positives").get<int>(), 0) << mode;
+    EXPECT_EQ(scores.at("views").size(), static_cast<std::size_t>(labels)) << mode;
+  }
+  // lccp scores labels only: with --model-based it is refused.
+  const std::string refused = "cd '" + dir_.string() + "' && '" + SQGRASP_BENCH_SEGMENT +
+                              "' --views . --mode lccp --model-based -o no.json 2>/dev/null";
+  EXPECT_NE(std::system(refused.c_str()), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "no.json"));
   EXPECT_TRUE(fs::exists(dir_ / "success.png"));
   // The same seed gives the same rounds.
   ASSERT_EQ(

@@ -25,11 +25,14 @@ else()
   message(STATUS "sqgrasp: Google Benchmark not found; sqgrasp-bench-speed is not built")
 endif()
 
-# cross_validation.cc: `--cv K` (issue 14).
-add_executable(sqgrasp-bench-segment segmentation_benchmark.cc cross_validation.cc)
+# cross_validation.cc: `--cv K` (issue 14); pcl_lccp.cc: the `--mode lccp`
+# peer row (PCL's supervoxels and LCCP).
+find_package(PCL 1.12 REQUIRED COMPONENTS segmentation)
+add_executable(sqgrasp-bench-segment segmentation_benchmark.cc cross_validation.cc pcl_lccp.cc)
 target_link_libraries(sqgrasp-bench-segment PRIVATE sqgrasp::pipeline sqgrasp::perception
-    sqgrasp::synthetic TBB::tbb
+    sqgrasp::synthetic TBB::tbb pcl_segmentation
     nlohmann_json::nlohmann_json CLI11::CLI11)
+target_include_directories(sqgrasp-bench-segment SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_options(sqgrasp-bench-segment PRIVATE ${SQGRASP_WARNINGS})
 target_compile_definitions(sqgrasp-bench-segment PRIVATE
     SQGRASP_SHARED_DATA_DIR="${SQGRASP_SHARED_DATA_DIR}")

@@ -22,9 +22,11 @@
 #include <vector>
 
 #include "sqgrasp/bench/cross_validation.h"
+#include "sqgrasp/bench/pcl_lccp.h"
 #include "sqgrasp/bench/statistics.h"
 #include "sqgrasp/bench/view_files.h"
 #include "sqgrasp/common/atomic_file.h"
+#include "sqgrasp/common/stopwatch.h"
 #include "sqgrasp/perception/cloud_io.h"
 #include "sqgrasp/perception/segmentation.h"
 #include "sqgrasp/perception/segmentation_score.h"
@@ -149,6 +151,12 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
   return report;
 }
 
+// The library mode a benchmark mode runs on: "lccp" (PCL's supervoxels and
+// LCCP, pcl_lccp.h) splits what the euclidean mode finds above the table.
+SegmentationMode ModeOf(const std::string& mode_name) {
+  return mode_name == "lccp" ? SegmentationMode::kEuclidean : ParseSegmentationMode(mode_name);
+}
+
 // A segmentation of `cloud` in mode `mode_name`, run `repeats` times: the
 // last result and the median time. With `models` (--model-based) the labels
 // are FitScene's after its model-based split and merge with those options,
@@ -159,9 +167,10 @@ struct TimedSegmentation {
 };
 TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationOptions& base,
                                     const std::string& mode_name, int repeats,
-                                    const std::optional<SceneOptions>& models) {
+                                    const std::optional<SceneOptions>& models,
+                                    const bench::LccpOptions& lccp = {}) {
   SegmentationOptions options = base;
-  options.mode = ParseSegmentationMode(mode_name);
+  options.mode = ModeOf(mode_name);
   TimedSegmentation timed;
   std::vector<double> run_times;
   for (int r = 0; r < repeats; ++r) {
@@ -171,6 +180,12 @@ TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationO
       SceneResult fitted = FitScene(cloud, scene);
       timed.segmentation = std::move(fitted.segmentation);
       run_times.push_back(fitted.total_ms);
+    } else if (mode_name == "lccp") {
+      const Stopwatch stopwatch;
+      timed.segmentation = SegmentScene(cloud, options);
+      timed.segmentation.labels =
+          bench::LccpLabels(cloud, timed.segmentation, lccp, options.min_object_points);
+      run_times.push_back(stopwatch.ElapsedMs());
     } else {
       timed.segmentation = SegmentScene(cloud, options);
       run_times.push_back(timed.segmentation.time_ms);
@@ -188,7 +203,8 @@ TimedSegmentation SegmentRepeatedly(const PointCloud& cloud, const SegmentationO
 std::optional<nlohmann::json> RunViews(const std::string& dir,
                                        const std::vector<std::string>& modes,
                                        const SegmentationOptions& base, int repeats,
-                                       const std::optional<SceneOptions>& models) {
+                                       const std::optional<SceneOptions>& models,
+                                       const bench::LccpOptions& lccp_options) {
   std::vector<std::string> paths;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (bench::IsViewLabelsFile(entry.path())) paths.push_back(entry.path().string());
@@ -208,7 +224,8 @@ std::optional<nlohmann::json> RunViews(const std::string& dir,
                                   "sqgrasp-sim --views-dir.");
     }
     for (const std::string& mode_name : modes) {
-      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, models);
+      const TimedSegmentation timed =
+          SegmentRepeatedly(cloud, base, mode_name, repeats, models, lccp_options);
       const Segmentation& segmentation = timed.segmentation;
       const SegmentScore score =
           ScoreSegmentation(cloud.labels, segmentation.labels, score_options);
@@ -520,7 +537,16 @@ int Run(int argc, char** argv) {
   int synthetic_scenes = 0, synthetic_objects = 10;
   double synthetic_noise_m = 0.0015, synthetic_gap_m = 0.005;
   app.add_option("--data", data_dir, "Folder with learnN.pcd scenes")->capture_default_str();
-  app.add_option("--mode", modes, "Modes to run: euclidean, touching")->capture_default_str();
+  app.add_option("--mode", modes,
+                 "Modes to run: euclidean, touching, lccp (PCL's supervoxels + LCCP on what "
+                 "euclidean finds above the table, PCL's example settings; labels only)")
+      ->check(CLI::IsMember({"euclidean", "touching", "lccp"}))
+      ->capture_default_str();
+  bench::LccpOptions lccp_options;
+  app.add_option("--lccp-min-segment", lccp_options.min_segment_supervoxels,
+                 "With --mode lccp: LCCP's min_segment_size, supervoxels")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--repeats", repeats, "Timed runs per scene (the median is reported)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -628,6 +654,12 @@ int Run(int argc, char** argv) {
                "Explain every missed object: which predicted segment covers it");
   app.add_option("-o,--output", output, "JSON output file (default: stdout)");
   CLI11_PARSE(app, argc, argv);
+  const bool lccp = std::find(modes.begin(), modes.end(), "lccp") != modes.end();
+  if (lccp && (model_based || fit || synthetic_scenes > 0)) {
+    std::cerr << "sqgrasp-bench-segment: --mode lccp scores labels only; drop --model-based, "
+                 "--fit and --synthetic, or run lccp on its own.\n";
+    return 2;
+  }
   if (synthetic_scenes > 0 && (model_based || cv_folds > 0 || !views_dir.empty())) {
     std::cerr << "sqgrasp-bench-segment: --synthetic runs on its own; drop --model-based, --cv "
                  "and --views.\n";
@@ -653,7 +685,8 @@ int Run(int argc, char** argv) {
                 << "' is not a directory; pass the folder of sqgrasp-sim --views-dir.\n";
       return 2;
     }
-    const std::optional<nlohmann::json> report = RunViews(views_dir, modes, base, repeats, models);
+    const std::optional<nlohmann::json> report =
+        RunViews(views_dir, modes, base, repeats, models, lccp_options);
     if (!report) {
       std::cerr << "sqgrasp-bench-segment: no *_labels.pcd in --views '" << views_dir
                 << "'; write the views with sqgrasp-sim --views-dir.\n";
@@ -817,8 +850,9 @@ int Run(int argc, char** argv) {
     }
     for (const std::string& mode_name : modes) {
       SegmentationOptions options = base;
-      options.mode = ParseSegmentationMode(mode_name);
-      const TimedSegmentation timed = SegmentRepeatedly(cloud, base, mode_name, repeats, models);
+      options.mode = ModeOf(mode_name);
+      const TimedSegmentation timed =
+          SegmentRepeatedly(cloud, base, mode_name, repeats, models, lccp_options);
       const Segmentation& segmentation = timed.segmentation;
       const double time_ms = timed.median_ms;
       double fit_total_ms = 0.0;

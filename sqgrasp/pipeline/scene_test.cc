@@ -250,6 +250,45 @@ TEST(FitScene, ModelMergeRejoinsTheInsideOfACupTheSegmentationCutsOff) {
   EXPECT_GE(merged.objects[0].num_points, merged.objects[1].num_points);
 }
 
+// A cylinder in front of a taller box, touching it: from the camera the box
+// shows above and on both sides of the cylinder, and the box's model lies
+// right behind the cylinder's points. Neither model explains the other's
+// points (they lie outside it but for the contact), so the merge keeps the
+// two apart, and the box's parts left and right of the cylinder stay one
+// segment through its face above it.
+TEST(FitScene, ModelMergeKeepsAnObjectBehindAnotherApart) {
+  const std::vector<Superquadric> objects = {
+      StandingSuperquadric(0.0, 0.0, Vector3d(0.03, 0.03, 0.04), 0.1, 1.0),
+      StandingSuperquadric(0.07, 0.0, Vector3d(0.04, 0.07, 0.07), 0.1, 0.1)};
+  const SyntheticView view =
+      RenderOnTable(objects, Vector3d(-0.5, 0.0, 0.45), Vector3d(0.03, 0, 0.05), 15000, 9);
+  for (const bool merge : {false, true}) {
+    SceneOptions options;
+    options.model_merge = merge;
+    const SceneResult scene = FitScene(view.points_C, Vector3d::Zero(), options);
+    EXPECT_EQ(scene.num_merges, 0) << merge;
+    ASSERT_EQ(scene.objects.size(), 2u) << merge;
+    for (size_t k = 0; k < 2; ++k) {
+      const std::vector<int>& indices = scene.segmentation.objects[k].point_indices;
+      double best_iou = 0.0;
+      for (int truth = 0; truth < 2; ++truth) {
+        int shared = 0, truth_size = 0;
+        for (const int i : indices) shared += view.labels[i] == truth;
+        for (const int label : view.labels) truth_size += label == truth;
+        best_iou = std::max(best_iou, static_cast<double>(shared) /
+                                          (truth_size + static_cast<int>(indices.size()) - shared));
+      }
+      EXPECT_GT(best_iou, 0.9) << merge << " " << k;
+    }
+  }
+  // Premise: the two are neighbours and each model explains a few of the
+  // other's points (at the contact), so it is the majority rule that keeps
+  // them apart: with any one point enough, they are merged.
+  SceneOptions options;
+  options.merge_min_explained = 0.001;
+  EXPECT_EQ(FitScene(view.points_C, Vector3d::Zero(), options).num_merges, 1);
+}
+
 // A 640x480 millimetre depth PNG of three objects on a table, ray cast per
 // pixel (fx = fy = 540, as in DESIGN.md §7's simulated camera), read back
 // through ReadDepthImage and segmented and fitted like a sensor's frame.
