@@ -155,6 +155,10 @@ def main():
     for source, _ in sources:
         if not os.path.isdir(source):
             sys.exit(f"cv_scene_option: '{source}' is not a directory")
+    names = [os.path.basename(os.path.normpath(s)) for s, is_views in sources if is_views]
+    if len(set(names)) != len(names):
+        sys.exit("cv_scene_option: two --views folders have the same name; each folder's name "
+                 "is its category, so give folders of different names")
 
     jobs = [(v, s, is_views) for v in range(len(args.values)) for s, is_views in sources]
     with ThreadPoolExecutor(args.jobs) as pool:

@@ -19,8 +19,9 @@ struct LccpOptions {
   double normal_importance = 4.0;
   double concavity_tolerance_deg = 10.0;
   double smoothness_threshold = 0.1;
-  /// LCCP merges segments of fewer supervoxels into a neighbour (the
-  /// example's default 0: none).
+  /// LCCP merges segments of at most this many supervoxels into a neighbour
+  /// (PCL 1.13 tests size <= min_segment_size; the example's default 0:
+  /// none).
   int min_segment_supervoxels = 0;
 };
 

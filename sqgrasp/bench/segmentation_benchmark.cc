@@ -151,6 +151,16 @@ nlohmann::json RunSynthetic(int num_scenes, int num_objects, double noise_m, dou
   return report;
 }
 
+// Distinct object labels (lccp replaces the labels, not the objects).
+size_t CountObjects(const std::vector<std::uint32_t>& labels) {
+  std::vector<std::uint32_t> objects;
+  for (const std::uint32_t label : labels) {
+    if (label >= kFirstObjectLabel) objects.push_back(label);
+  }
+  std::sort(objects.begin(), objects.end());
+  return static_cast<size_t>(std::unique(objects.begin(), objects.end()) - objects.begin());
+}
+
 // The library mode a benchmark mode runs on: "lccp" (PCL's supervoxels and
 // LCCP, pcl_lccp.h) splits what the euclidean mode finds above the table.
 SegmentationMode ModeOf(const std::string& mode_name) {
@@ -655,9 +665,18 @@ int Run(int argc, char** argv) {
   app.add_option("-o,--output", output, "JSON output file (default: stdout)");
   CLI11_PARSE(app, argc, argv);
   const bool lccp = std::find(modes.begin(), modes.end(), "lccp") != modes.end();
-  if (lccp && (model_based || fit || synthetic_scenes > 0)) {
+  if (lccp && (model_based || fit || synthetic_scenes > 0 || cv_folds > 0)) {
     std::cerr << "sqgrasp-bench-segment: --mode lccp scores labels only; drop --model-based, "
-                 "--fit and --synthetic, or run lccp on its own.\n";
+                 "--fit, --synthetic and --cv, or run lccp on its own.\n";
+    return 2;
+  }
+  if (!lccp && app.count("--lccp-min-segment") > 0) {
+    std::cerr << "sqgrasp-bench-segment: --lccp-min-segment needs --mode lccp.\n";
+    return 2;
+  }
+  if (no_split && no_merge) {
+    std::cerr << "sqgrasp-bench-segment: --no-split with --no-merge leaves nothing model-based; "
+                 "drop --model-based to score the segmentation alone.\n";
     return 2;
   }
   if (synthetic_scenes > 0 && (model_based || cv_folds > 0 || !views_dir.empty())) {
@@ -878,7 +897,7 @@ int Run(int argc, char** argv) {
       times[mode_name].push_back(time_ms);
       per_scene[mode_name].push_back({{"scene", "learn" + std::to_string(index)},
                                       {"category", Category(index)},
-                                      {"objects", segmentation.objects.size()},
+                                      {"objects", CountObjects(segmentation.labels)},
                                       {"true_positives", score.true_positives},
                                       {"false_positives", score.false_positives},
                                       {"false_negatives", score.false_negatives},

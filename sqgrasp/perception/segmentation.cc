@@ -336,7 +336,9 @@ Eigen::Vector2f Chroma(double r, double g, double b) {
 std::vector<Eigen::Vector2f> CellChroma(const CloudView& cloud, const VoxelGrid& voxels,
                                         const SegmentationOptions& options) {
   std::vector<Eigen::Vector2f> chroma;
-  if (!options.colour_seams || cloud.rgb.empty()) return chroma;
+  if (!options.colour_seams || cloud.rgb.empty() || options.mode != SegmentationMode::kTouching) {
+    return chroma;  // the cue cuts touching mode's connections only
+  }
   std::vector<Eigen::Vector3d> sum(voxels.centroids.size(), Eigen::Vector3d::Zero());
   for (size_t i = 0; i < voxels.cell_of_point.size(); ++i) {
     const int c = voxels.cell_of_point[i];

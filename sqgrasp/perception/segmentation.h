@@ -172,9 +172,9 @@ struct Segmentation {
 
 /// Finds the table and the objects on it (thesis ch. 2.5–2.7, 5.3.1). Works the
 /// same for organised and unorganised clouds unless depth_discontinuities is
-/// on (it reads the pixel grid; colours are not used). The cloud's sensor origin orients the table
-/// normal and the surface normals. Labels are one per cloud point. Deterministic for given points,
-/// options and seed.
+/// on (it reads the pixel grid); colours are used only with colour_seams on. The cloud's sensor
+/// origin orients the table normal and the surface normals. Labels are one per cloud point.
+/// Deterministic for given points, options and seed.
 /// @throws std::invalid_argument for invalid options, an inconsistent cloud
 /// (CloudView::Validate()) or non-finite points.
 Segmentation SegmentScene(const CloudView& cloud, const SegmentationOptions& options = {});

@@ -211,7 +211,10 @@ bool ExplainsMost(const Superquadric& model, double model_rms,
                   const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& sensor_origin,
                   double noise_at_1m_m, double min_fraction) {
   const size_t n = points.size();
-  const size_t needed = static_cast<size_t>(std::ceil(min_fraction * static_cast<double>(n)));
+  // (The 1e-9 keeps a fraction typed as a decimal, 0.55 of 100, from
+  // asking for one point more than it says.)
+  const size_t needed =
+      static_cast<size_t>(std::ceil(min_fraction * static_cast<double>(n) - 1e-9));
   size_t explained = 0;
   for (size_t i = 0; i < n; ++i) {
     const double range2 = (points[i] - sensor_origin).squaredNorm();
@@ -224,8 +227,9 @@ bool ExplainsMost(const Superquadric& model, double model_rms,
 
 // Applies SceneOptions::model_merge: joins neighbouring segments one model
 // explains (see there); each merged object keeps the member model of lowest
-// RMS over the union's fit points. Segments from one split are never
-// rejoined. Returns the number of segments absorbed.
+// RMS over the union's fit points, and holds the members that model's
+// segment explains, directly or through members it explains. Segments from
+// one split are never rejoined. Returns the number of segments absorbed.
 int MergeByModels(const Eigen::Vector3d& sensor_origin, const SceneOptions& options,
                   SceneResult* result,
                   const std::vector<std::vector<Eigen::Vector3d>>& fit_points_of,
@@ -274,19 +278,66 @@ int MergeByModels(const Eigen::Vector3d& sensor_origin, const SceneOptions& opti
   int num_merges = 0;
   std::vector<SceneObject> merged_objects;
   std::vector<SceneObjectFit> merged_fits;
+  auto keep_alone = [&](size_t k) {
+    merged_objects.push_back(std::move(objects[k]));
+    merged_fits.push_back(std::move(result->objects[k]));
+  };
   for (size_t root = 0; root < count; ++root) {
     const std::vector<size_t>& group = members[root];
-    if (group.empty()) continue;
-    if (group.size() == 1) {
-      merged_objects.push_back(std::move(objects[root]));
-      merged_fits.push_back(std::move(result->objects[root]));
+    if (group.size() < 2) {
+      if (!group.empty()) keep_alone(group.front());
       continue;
     }
-    std::vector<Eigen::Vector3d> union_fit_points;
-    SceneObject merged;
+    // The merged object: the members reached from one member along
+    // "explains" (A explains B, B explains C: the inside of a cup in
+    // pieces), never two parts of one split. Two objects that both explain a
+    // small segment between them do not reach each other and stay apart.
+    auto reach_from = [&](size_t start) {
+      std::vector<size_t> reached = {start};
+      for (size_t head = 0; head < reached.size(); ++head) {
+        for (const int b : joins[reached[head]]) {
+          const size_t k = static_cast<size_t>(b);
+          if (std::any_of(reached.begin(), reached.end(),
+                          [&](size_t m) { return m == k || origin_of[m] == origin_of[k]; })) {
+            continue;
+          }
+          reached.push_back(k);
+        }
+      }
+      return reached;
+    };
+    // The start that reaches most members, then the one whose model misses
+    // the reached members' fit points least; its model is the object's.
+    size_t best = group.front();
+    std::vector<size_t> kept;
+    double best_rms = std::numeric_limits<double>::infinity();
     for (const size_t k : group) {
-      union_fit_points.insert(union_fit_points.end(), fit_points_of[k].begin(),
-                              fit_points_of[k].end());
+      if (joins[k].empty()) continue;  // explains nothing
+      std::vector<size_t> reached = reach_from(k);
+      if (reached.size() < kept.size()) continue;
+      std::vector<Eigen::Vector3d> reached_points;
+      for (const size_t m : reached) {
+        reached_points.insert(reached_points.end(), fit_points_of[m].begin(),
+                              fit_points_of[m].end());
+      }
+      const double reached_rms = RmsRadial(result->objects[k].fit.superquadric, reached_points);
+      if (reached.size() > kept.size() || reached_rms < best_rms) {
+        best = k;
+        best_rms = reached_rms;
+        kept = std::move(reached);
+      }
+    }
+    std::vector<char> taken(count, 0);
+    for (const size_t k : kept) taken[k] = 1;
+    for (const size_t k : group) {
+      if (!taken[k]) keep_alone(k);
+    }
+    if (kept.size() == 1) {
+      keep_alone(best);
+      continue;
+    }
+    SceneObject merged;
+    for (const size_t k : kept) {
       merged.point_indices.insert(merged.point_indices.end(), objects[k].point_indices.begin(),
                                   objects[k].point_indices.end());
       merged.cell_points.insert(merged.cell_points.end(), objects[k].cell_points.begin(),
@@ -294,19 +345,9 @@ int MergeByModels(const Eigen::Vector3d& sensor_origin, const SceneOptions& opti
       merged.bounds.extend(objects[k].bounds);
     }
     std::sort(merged.point_indices.begin(), merged.point_indices.end());
-    size_t best = group.front();
-    double best_rms = std::numeric_limits<double>::infinity();
-    for (const size_t k : group) {
-      if (!(rms[k] <= options.split_min_rms_m)) continue;
-      const double union_rms = RmsRadial(result->objects[k].fit.superquadric, union_fit_points);
-      if (union_rms < best_rms) {
-        best_rms = union_rms;
-        best = k;
-      }
-    }
     merged_objects.push_back(std::move(merged));
     merged_fits.push_back(std::move(result->objects[best]));
-    num_merges += static_cast<int>(group.size()) - 1;
+    num_merges += static_cast<int>(kept.size()) - 1;
   }
   objects = std::move(merged_objects);
   result->objects = std::move(merged_fits);

@@ -50,8 +50,10 @@ struct SceneOptions {
   /// objects do not interpenetrate, so a segment lying on or inside another's
   /// model is that object's own surface: the inside of a cup or bowl, which
   /// the concavity cue cuts off at its seams. The merged object keeps the
-  /// member model of lowest RMS over the union; the two parts of one split
-  /// are never rejoined. docs/perception.md, "Model-based merge", gives the
+  /// member model of lowest RMS over the union and the members its segment
+  /// explains, directly or through a chain of explained members (two objects
+  /// that both explain a strip between them stay apart); the two parts of
+  /// one split are never in one object. docs/perception.md, "Model-based merge", gives the
   /// measurements.
   bool model_merge = true;
   /// A majority: most of B must be A's surface or inside it.
