@@ -155,6 +155,10 @@ def main():
     for source, _ in sources:
         if not os.path.isdir(source):
             sys.exit(f"cv_scene_option: '{source}' is not a directory")
+    out_dir = os.path.dirname(os.path.abspath(args.output)) if args.output else None
+    if out_dir and not os.path.isdir(out_dir):
+        sys.exit(f"cv_scene_option: the directory of -o '{args.output}' does not exist; "
+                 "create it first")
     names = [os.path.basename(os.path.normpath(s)) for s, is_views in sources if is_views]
     if len(set(names)) != len(names):
         sys.exit("cv_scene_option: two --views folders have the same name; each folder's name "
@@ -199,12 +203,15 @@ def main():
     if args.output:
         for fold in kfold["folds"] + loco["folds"]:
             fold["chosen"] = args.values[fold["chosen"]]
-        with open(args.output, "w") as f:
+        # Written whole or not at all: a temporary file beside it, renamed.
+        partial = args.output + ".partial"
+        with open(partial, "w") as f:
             json.dump({"option": args.option, "values": args.values, "scenes": len(names),
                        "categories": categories, "kfold": kfold,
                        "leave_one_category_out": dict(loco, categories=categories),
                        "chosen_on_all": args.values[chosen_all], "sensitivity": sensitivity},
                       f, indent=1)
+        os.replace(partial, args.output)
 
 
 if __name__ == "__main__":

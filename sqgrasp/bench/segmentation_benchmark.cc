@@ -554,8 +554,8 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   bench::LccpOptions lccp_options;
   app.add_option("--lccp-min-segment", lccp_options.min_segment_supervoxels,
-                 "With --mode lccp: LCCP's min_segment_size, supervoxels")
-      ->check(CLI::NonNegativeNumber)
+                 "With --mode lccp: LCCP's min_segment_size, supervoxels (0 to 100000)")
+      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   app.add_option("--repeats", repeats, "Timed runs per scene (the median is reported)")
       ->check(CLI::PositiveNumber)

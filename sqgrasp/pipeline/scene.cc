@@ -152,21 +152,22 @@ std::optional<SplitModels> TrySplit(const std::vector<Eigen::Vector3d>& points, 
 
 // Applies SceneOptions::model_split to a fitted scene: splits the segments
 // it explains better as two. The second part of a split segment is appended;
-// `fit_points_of` (the points each object was fitted on) and `origin_of` (the
-// segment each object came from) follow. Returns the number of segments split.
+// `fit_points_of` (the points each object was fitted on), `rms_of` (its
+// model's RMS radial distance over them, infinite without a model) and
+// `origin_of` (the segment each object came from) follow. Returns the number
+// of segments split.
 int SplitByModels(Span<const Eigen::Vector3d> points, const FitOptions& fit_options,
                   const SceneOptions& options, SceneResult* result,
                   std::vector<std::vector<Eigen::Vector3d>>* fit_points_of,
-                  std::vector<int>* origin_of) {
+                  std::vector<double>* rms_of, std::vector<int>* origin_of) {
   std::vector<SceneObject>& objects = result->segmentation.objects;
   const size_t count = objects.size();
   std::vector<std::optional<SplitModels>> splits(count);
   ParallelForEach(count, options.num_threads, [&](size_t k) {
     if (!result->objects[k].fitted) return;
-    const std::vector<Eigen::Vector3d>& fit_points = (*fit_points_of)[k];
-    const double rms_one = RmsRadial(result->objects[k].fit.superquadric, fit_points);
+    const double rms_one = (*rms_of)[k];
     if (!(rms_one > options.split_min_rms_m)) return;
-    splits[k] = TrySplit(fit_points, rms_one, fit_options, options);
+    splits[k] = TrySplit((*fit_points_of)[k], rms_one, fit_options, options);
   });
   int num_splits = 0;
   for (size_t k = 0; k < count; ++k) {
@@ -190,6 +191,8 @@ int SplitByModels(Span<const Eigen::Vector3d> points, const FitOptions& fit_opti
     for (const Eigen::Vector3d& p : (*fit_points_of)[k]) (nearer_b(p) ? fit_b : fit_a).push_back(p);
     objects[k] = std::move(a);
     objects.push_back(std::move(b));
+    (*rms_of)[k] = RmsRadial(splits[k]->first.superquadric, fit_a);
+    rms_of->push_back(RmsRadial(splits[k]->second.superquadric, fit_b));
     (*fit_points_of)[k] = std::move(fit_a);
     fit_points_of->push_back(std::move(fit_b));
     origin_of->push_back((*origin_of)[k]);
@@ -233,17 +236,10 @@ bool ExplainsMost(const Superquadric& model, double model_rms,
 int MergeByModels(const Eigen::Vector3d& sensor_origin, const SceneOptions& options,
                   SceneResult* result,
                   const std::vector<std::vector<Eigen::Vector3d>>& fit_points_of,
-                  const std::vector<int>& origin_of) {
+                  const std::vector<double>& rms, const std::vector<int>& origin_of) {
   std::vector<SceneObject>& objects = result->segmentation.objects;
   const size_t count = objects.size();
   if (count < 2) return 0;
-  // Which models explain their own points well enough to explain others'.
-  std::vector<double> rms(count, std::numeric_limits<double>::infinity());
-  ParallelForEach(count, options.num_threads, [&](size_t k) {
-    if (result->objects[k].fitted && !fit_points_of[k].empty()) {
-      rms[k] = RmsRadial(result->objects[k].fit.superquadric, fit_points_of[k]);
-    }
-  });
   const double adjacency = options.segmentation.adjacency_m;
   const double noise = options.segmentation.depth_noise_at_1m_m;
   std::vector<std::vector<int>> joins(count);
@@ -401,8 +397,9 @@ SceneResult FitScene(const CloudView& cloud, const SceneOptions& options) {
   fit_options.sensor_origin = sensor_origin;
   if (result.segmentation.table) fit_options.table = result.segmentation.table->plane;
 
-  // Kept for the model-based split, which tests each model on them.
+  // Kept for the model-based split and merge, which test the models on them.
   std::vector<std::vector<Eigen::Vector3d>> fit_points_of(objects.size());
+  std::vector<double> rms_of(objects.size(), std::numeric_limits<double>::infinity());
   auto fit_one = [&](size_t k) {
     const SceneObject& object = objects[k];
     SceneObjectFit& out = result.objects[k];
@@ -414,6 +411,9 @@ SceneResult FitScene(const CloudView& cloud, const SceneOptions& options) {
       out.fit = FitSuperquadric(fit_points, fit_options);
       out.fitted = out.fit.summary.termination != FitTermination::kFailed;
       if (!out.fitted) out.error = out.fit.summary.message;
+      if (out.fitted && (options.model_split || options.model_merge)) {
+        rms_of[k] = RmsRadial(out.fit.superquadric, fit_points);
+      }
     } catch (const std::exception& e) {  // one bad object must not lose the others
       out.error = e.what();
     }
@@ -423,10 +423,11 @@ SceneResult FitScene(const CloudView& cloud, const SceneOptions& options) {
   std::iota(origin_of.begin(), origin_of.end(), 0);
   if (options.model_split) {
     result.num_splits =
-        SplitByModels(points, fit_options, options, &result, &fit_points_of, &origin_of);
+        SplitByModels(points, fit_options, options, &result, &fit_points_of, &rms_of, &origin_of);
   }
   if (options.model_merge) {
-    result.num_merges = MergeByModels(sensor_origin, options, &result, fit_points_of, origin_of);
+    result.num_merges =
+        MergeByModels(sensor_origin, options, &result, fit_points_of, rms_of, origin_of);
   }
   if (result.num_splits > 0 || result.num_merges > 0) SortAndRelabel(&result);
   const Stopwatch::Clock::time_point fitted = Stopwatch::Clock::now();
